@@ -1,0 +1,5 @@
+import sys
+
+from symbiont.interface.cli import main
+
+sys.exit(main())

@@ -1,0 +1,143 @@
+"""The ``symbiont`` command: thin argument parsing over the library.
+
+    symbiont plan JOB [--emt] [--tree] [--format text|json] [-o FILE]
+    symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
+    symbiont check JOB
+
+Exit status: 0 success, 1 no plan found, 2 bad input (one ``FILE:LINE:COL: ...`` line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from symbiont.errors import SymbiontError
+from symbiont.job import Job, JobInputs, load_job, override, read_job_file
+from symbiont.language.lint import lint_rules
+from symbiont.planning.emt import build_emt
+from symbiont.planning.registry import PLANNERS
+from symbiont.planning.task_tree import build_task_tree
+from symbiont.interface import render
+
+EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _add_job_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("job", nargs="?", type=Path, help="job folder (or its job.toml)")
+    p.add_argument("--rules", type=Path, help="action operator rules (2.2.1)")
+    p.add_argument("--state", type=Path, help="environmental state (2.2.3)")
+    p.add_argument("--goal", help="goal condition, e.g. 'Assembled(Benchmark)' (2.2.2)")
+    p.add_argument("--goal-file", type=Path, help="file holding the goal condition")
+    p.add_argument("--types", type=Path, help="object types, one 'OBJECT TYPE' per line (2.2.4)")
+    p.add_argument("--difficulties", type=Path, help="difficult condition names (2.2.5)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="symbiont", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
+    _add_job_arguments(plan)
+    plan.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
+    plan.add_argument("--format", choices=("text", "json"), default="text")
+    plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
+    plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
+    plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
+
+    check = sub.add_parser("check", help="load a job's inputs and warn about suspicious rules")
+    _add_job_arguments(check)
+    return parser
+
+
+def _job(args: argparse.Namespace) -> Job:
+    inputs = read_job_file(args.job) if args.job else JobInputs()
+    inputs = override(
+        inputs,
+        rules=args.rules,
+        state=args.state,
+        goal=args.goal,
+        goal_file=args.goal_file,
+        types=args.types,
+        difficulties=args.difficulties,
+    )
+    return load_job(inputs)
+
+
+def _write(text: str, output: Path | None) -> None:
+    """Print, or replace ``output`` atomically so a failed write loses nothing."""
+    if output is None:
+        sys.stdout.write(text)
+        return
+    fd, tmp = tempfile.mkstemp(dir=output.parent or Path("."), prefix=f".{output.name}.")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, output)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _plan(args: argparse.Namespace) -> int:
+    job = _job(args)
+    result = PLANNERS[args.planner].plan(job.problem)
+    if not result.solved:
+        print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
+        return EXIT_NO_PLAN
+    emt = build_emt(result.steps)
+    tree = build_task_tree(job.name, result.steps, job.groupings)
+    if args.format == "json":
+        text = json.dumps(render.plan_json(result, emt, tree), indent=1) + "\n"
+    else:
+        parts = [render.plan_text(result)]
+        if args.emt:
+            parts.append(render.emt_text(emt))
+        if args.tree:
+            parts.append(render.tree_text(tree))
+        text = "\n".join(parts)
+    _write(text, args.output)
+    return EXIT_OK
+
+
+def _check(args: argparse.Namespace) -> int:
+    job = _job(args)
+    problem = job.problem
+    warnings = lint_rules(problem.rules, problem.difficulties)
+    for w in warnings:
+        print(w)
+    print(
+        f"{job.inputs.rules}: {len(problem.rules)} operator rules, {len(problem.state)} state"
+        f" conditions, goal {problem.goal}; {len(warnings)} warning"
+        f"{'' if len(warnings) == 1 else 's'}"
+    )
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "plan":
+            return _plan(args)
+        return _check(args)
+    except SymbiontError as e:
+        print(e, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as e:
+        print(f"{e.filename or 'symbiont'}:1:1: {e.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

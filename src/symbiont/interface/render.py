@@ -1,0 +1,101 @@
+"""Printing plans, Execution Monitoring Tables and task trees, as text and as JSON.
+
+The text forms follow the report: the numbered plan of Appendix B, the table of Appendix C
+(with the ADD and DELETE lists its excerpt leaves out) and the tree of Fig. 2.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Iterable
+from typing import Any
+
+from rich.console import Console
+from rich.tree import Tree
+
+from symbiont.language.terms import Condition
+from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
+from symbiont.planning.problem import PlanResult
+from symbiont.planning.task_tree import TaskTree
+
+
+def plan_text(result: PlanResult) -> str:
+    """Appendix B: 'Plan Number  Task Description', one action per line."""
+    lines = ["Plan Number  Task Description"]
+    lines += [f"{i:>11}  {step}" for i, step in enumerate(result.steps, 1)]
+    return "\n".join(lines) + "\n"
+
+
+def _block(label: str, conditions: Iterable[Condition]) -> list[str]:
+    items = [str(c) for c in conditions]
+    if not items:
+        return [label]
+    pad = " " * (len(label) + 1)
+    return [f"{label} {items[0]}", *(pad + c for c in items[1:])]
+
+
+def emt_row_text(row: EmtRow) -> str:
+    lines = [f"Subtask: {row.subtask}"]
+    lines += _block("Preconditions:", row.preconditions)
+    lines += _block("Continuing Conditions:", row.continuing)
+    lines += _block("ADD List:", row.add_list)
+    lines += _block("DELETE List:", row.delete_list)
+    return "\n".join(lines)
+
+
+def emt_text(emt: ExecutionMonitoringTable) -> str:
+    """Appendix C: one block per subtask."""
+    return "\n\n".join(emt_row_text(r) for r in emt) + "\n"
+
+
+def tree_text(tree: TaskTree, width: int = 100) -> str:
+    """Fig. 2: the job, its subtasks and their elemental sub-subtasks."""
+    root = Tree(f"Job: {tree.job}")
+    for s in tree.subtasks:
+        if len(s.elements) == 1:
+            root.add(f"{s.id}. {s.elements[0]}")
+        else:
+            branch = root.add(f"{s.id}. {s.name}")
+            for e in s.elements:
+                branch.add(str(e))
+    buf = io.StringIO()
+    Console(file=buf, width=width, color_system=None, highlight=False).print(
+        root, markup=False
+    )
+    return buf.getvalue()
+
+
+def emt_json(emt: ExecutionMonitoringTable) -> list[dict[str, Any]]:
+    return [
+        {
+            "subtask": str(r.subtask),
+            "preconditions": [str(c) for c in r.preconditions],
+            "continuing": [str(c) for c in r.continuing],
+            "add": [str(c) for c in r.add_list],
+            "delete": [str(c) for c in r.delete_list],
+        }
+        for r in emt
+    ]
+
+
+def tree_json(tree: TaskTree) -> dict[str, Any]:
+    return {
+        "job": tree.job,
+        "subtasks": [
+            {"id": s.id, "name": s.name, "elements": [str(e) for e in s.elements]}
+            for s in tree.subtasks
+        ],
+    }
+
+
+def plan_json(
+    result: PlanResult, emt: ExecutionMonitoringTable, tree: TaskTree
+) -> dict[str, Any]:
+    """The one JSON object of ``symbiont plan --format json``."""
+    return {
+        "goal": str(result.goal),
+        "planner": result.planner,
+        "plan": list(result.plan),
+        "emt": emt_json(emt),
+        "task_tree": tree_json(tree),
+    }

@@ -1,0 +1,120 @@
+"""Reading the report's input files into tokens, with places for error messages.
+
+Identifiers are "any printable character except 'space', 'comma', #, (, ), *" (2.2.1);
+``*`` and ``#`` may only begin a parameter. Whitespace (space, tab, newlines) is free
+between tokens, so ``At(Hand, Starting_Loc)`` reads as ``At(Hand,Starting_Loc)``.
+"""
+
+from __future__ import annotations
+
+import bisect
+import enum
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from symbiont.errors import InputError
+
+IDENTIFIER_CHARS = frozenset(chr(c) for c in range(0x21, 0x7F)) - set(",#()*")
+"""2.2.1's alphachar: printable ASCII except space, comma, '#', '(', ')' and '*'."""
+
+_TOKEN = re.compile(r"[ \t\r\n\f\v]+|([(),])|([^ \t\r\n\f\v(),]+)")
+
+
+class TokenKind(enum.Enum):
+    WORD = "word"
+    """An identifier, keyword or parameter: a run of characters other than whitespace and ``(),``."""
+    LPAREN = "("
+    RPAREN = ")"
+    COMMA = ","
+    EOF = "end of file"
+
+
+@dataclass(frozen=True, slots=True)
+class Token:
+    kind: TokenKind
+    text: str
+    offset: int
+
+    def describe(self) -> str:
+        """How an error message names this token."""
+        if self.kind is TokenKind.EOF:
+            return "end of file"
+        return repr(self.text)
+
+
+class Source:
+    """The text of one input file and the means to turn an offset into a place."""
+
+    def __init__(self, name: str, text: str) -> None:
+        self.name = name
+        self.text = text
+        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+
+    @classmethod
+    def read(cls, path: Path | str, error: type[InputError] = InputError) -> Source:
+        """Read a text file; a binary or unreadable file is an ``error`` with its place."""
+        path = Path(path)
+        name = str(path)
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            raise error(name, 1, 1, "expected a file, found none at this path") from None
+        except IsADirectoryError:
+            raise error(name, 1, 1, "expected a file, found a directory") from None
+        except OSError as e:
+            raise error(name, 1, 1, f"cannot read the file: {e.strerror}") from None
+        return cls.decode(name, data, error)
+
+    @classmethod
+    def decode(cls, name: str, data: bytes, error: type[InputError] = InputError) -> Source:
+        nul = data.find(b"\x00")
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as e:
+            bad = e.start if nul < 0 else min(nul, e.start)
+        else:
+            if nul < 0:
+                return cls(name, text)
+            bad = nul
+        line = data.count(b"\n", 0, bad) + 1
+        col = bad - (data.rfind(b"\n", 0, bad) + 1) + 1
+        raise error(
+            name, line, col, f"expected a text file, found binary data (byte 0x{data[bad]:02x})"
+        )
+
+    def place(self, offset: int) -> tuple[int, int]:
+        """1-based line and column of a character offset."""
+        i = bisect.bisect_right(self._line_starts, offset) - 1
+        return i + 1, offset - self._line_starts[i] + 1
+
+    def error(self, kind: type[InputError], offset: int, message: str) -> InputError:
+        line, col = self.place(offset)
+        return kind(self.name, line, col, message)
+
+    def tokens(self) -> list[Token]:
+        """The tokens of the whole text, ending with an EOF token."""
+        out: list[Token] = []
+        append = out.append
+        for m in _TOKEN.finditer(self.text):
+            punct, word = m.group(1), m.group(2)
+            if punct is not None:
+                append(Token(TokenKind(punct), punct, m.start()))
+            elif word is not None:
+                append(Token(TokenKind.WORD, word, m.start()))
+        append(Token(TokenKind.EOF, "", len(self.text)))
+        return out
+
+
+def forbidden_char(text: str, start: int = 0) -> int:
+    """Index of the first character of ``text[start:]`` not allowed in an identifier, or -1."""
+    for i in range(start, len(text)):
+        if text[i] not in IDENTIFIER_CHARS:
+            return i
+    return -1
+
+
+def describe_char(ch: str) -> str:
+    if ch.isprintable() and ch != " ":
+        return repr(ch)
+    return f"U+{ord(ch):04X}"

@@ -1,0 +1,128 @@
+"""``symbiont check``: warnings about rules that load but probably do not mean what they say.
+
+* a variable written with different capitals in one rule (Appendix A's ``Grasped(*Object)``
+  for ``*object``): names match case-insensitively, so it works, but say so;
+* a ``*`` variable that appears in one place only (``-`` says "anything" more plainly);
+* a variable read as a shorter variable plus text (``*object`` where the rule also has
+  ``*obj`` is ``*obj`` followed by ``ect``, by the substring rule of 2.3.7);
+* an effect that can never be instantiated: a ``-`` in an ADD LIST, or a ``*`` variable of
+  the header, ADD or DELETE LIST that neither the matched goal nor any precondition binds
+  when the rule is chosen for one of its ADD conditions; a rule with an empty ADD LIST,
+  which no goal can ever select;
+* a difficult condition (2.2.5) that no rule mentions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from symbiont.language.terms import Condition, Operator, RuleSet, SourcePlace, Variable, Wildcard
+
+
+@dataclass(frozen=True, slots=True)
+class LintWarning:
+    place: SourcePlace | None
+    rule: str
+    message: str
+
+    def __str__(self) -> str:
+        where = f"{self.place}: " if self.place else ""
+        return f"{where}warning: {self.rule}: {self.message}"
+
+
+def _vars(conditions: Iterable[Condition]) -> set[Variable]:
+    return {v for c in conditions for v in c.variables()}
+
+
+def lint_rules(rules: RuleSet, difficulties: Iterable[str] = ()) -> list[LintWarning]:
+    out: list[LintWarning] = []
+    for op in rules:
+        out.extend(_lint_operator(op))
+    mentioned = {
+        c.name for op in rules for c in (*op.preconditions, *op.add_list, *op.delete_list)
+    }
+    for d in difficulties:
+        if d not in mentioned:
+            out.append(
+                LintWarning(None, "difficulties", f"{d!r} is not a condition of any rule")
+            )
+    return out
+
+
+def _lint_operator(op: Operator) -> list[LintWarning]:
+    out: list[LintWarning] = []
+    rule = str(op.header)
+    by_var: dict[Variable, list] = {}
+    for occ in op.occurrences:
+        by_var.setdefault(occ.variable, []).append(occ)
+    for var, occs in by_var.items():
+        first = occs[0]
+        for occ in occs[1:]:
+            if occ.spelling != first.spelling:
+                out.append(
+                    LintWarning(
+                        occ.place,
+                        rule,
+                        f"{var.prefix}{occ.spelling} (line {occ.place.line}) and"
+                        f" {var.prefix}{first.spelling} (line {first.place.line}) are one"
+                        " variable: names are compared ignoring case",
+                    )
+                )
+        if var.type is None and len(occs) == 1:
+            out.append(
+                LintWarning(
+                    first.place,
+                    rule,
+                    f"*{first.spelling} appears in one place only; if any value will do,"
+                    " write '-'",
+                )
+            )
+    out.extend(_lint_prefixes(op, rule))
+    out.extend(_lint_instantiation(op, rule))
+    return out
+
+
+def _lint_prefixes(op: Operator, rule: str) -> list[LintWarning]:
+    out = []
+    conditions = (op.header, *op.preconditions, *op.delete_list, *op.add_list)
+    places = {occ.variable: occ.place for occ in op.occurrences}
+    for c in conditions:
+        for a in c.args:
+            if type(a) is not str and a is not Wildcard.ANY and a.suffix[:1].isalnum():
+                out.append(
+                    LintWarning(
+                        places.get(a.variable, op.place),
+                        rule,
+                        f"{a} in {c} is read as {a.variable} followed by {a.suffix!r}"
+                        " (2.3.7 replaces the variable's name as a substring)",
+                    )
+                )
+    return out
+
+
+def _lint_instantiation(op: Operator, rule: str) -> list[LintWarning]:
+    out = []
+    if not op.add_list:
+        return [LintWarning(op.place, rule, "the ADD_LIST is empty, so no goal selects this rule")]
+    for a in op.add_list:
+        if Wildcard.ANY in a.args:
+            out.append(
+                LintWarning(op.place, rule, f"the ADD LIST condition {a} can never be instantiated: '-' is not a value")
+            )
+    pre_vars = _vars(op.preconditions)
+    effects = (op.header, *op.add_list, *op.delete_list)
+    for a in op.add_list:
+        bound = pre_vars | _vars([a])
+        for c in effects:
+            free = [v for v in c.variables() if v.type is None and v not in bound]
+            for v in free:
+                out.append(
+                    LintWarning(
+                        op.place,
+                        rule,
+                        f"{c} can never be instantiated when the rule is chosen for a goal"
+                        f" matching {a}: {v} is bound by neither that goal nor a precondition",
+                    )
+                )
+    return out

@@ -1,0 +1,263 @@
+"""The report's goal-stack Job Planner (2.3, outline A-C), faithfully.
+
+A. Push the goal onto an empty goal stack.
+B. While the stack is not empty, look at the top goal:
+
+   1. If it is true in the planning world model (2.3.1, binding its variables):
+      a. if it is the last precondition needed for an operator, verify the operator's other
+         preconditions are still true; if so apply its DELETE and ADD lists (2.3.2), add it
+         to the plan and pop the goal; if not, backtracking would be needed (2.3.4);
+      b. otherwise pop it.
+   2. Otherwise find the operators whose ADD list matches it (2.3.5); none: backtracking
+      would be needed; more than one: select the best by PD, then PA, then file order
+      (2.3.6); instantiate it to the goal (2.3.7) and push its preconditions, the first
+      precondition on top. An operator with no preconditions is applied at once.
+
+C. The plan goes to the EMT builder and the task tree (2.3.3, 2.3.8).
+
+The report does not backtrack ("A backtracking technique has not been implemented"); where
+it would have to, this planner stops with ``PlanStatus.NEEDS_BACKTRACKING`` and a reason that
+names the goal, the operator and the step. It always terminates: a goal that is not true
+and recurs among its own ancestors on the stack (infinite regress) stops it, an operator that
+was applied but did not make its goal true stops it, and ``Limits`` bound the rest.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+from symbiont.language.terms import Condition, Operator, Param, Variable
+from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
+from symbiont.planning.selection import Candidate, select_best
+from symbiont.planning.steps import (
+    PlanStep,
+    UninstantiableError,
+    apply_step,
+    instantiate,
+    rename_condition,
+)
+from symbiont.planning.unify import Unifier, resolve_condition
+from symbiont.planning.world import WorldModel, satisfy
+
+
+@dataclass(slots=True, eq=False)
+class _Use:
+    """One use of an operator rule: its variables renamed apart from every other use."""
+
+    operator: Operator
+    rename: dict[Variable, Variable]
+    preconditions: tuple[Condition, ...]
+    goal: _Entry
+
+
+@dataclass(slots=True, eq=False)
+class _Entry:
+    """A goal on the stack: a condition, the operator it is a precondition of, if any."""
+
+    condition: Condition
+    owner: _Use | None
+    last: bool
+    chosen: _Use | None = None
+    """The operator chosen to achieve this goal, once the goal has been expanded."""
+
+
+def _pattern_key(c: Condition) -> str:
+    """The condition's text with variables named as written, ignoring which use they are of."""
+    return str(c)
+
+
+class GoalStackPlanner:
+    """Outline A-C of 2.3, with PD/PA rule selection (2.3.6) and no backtracking."""
+
+    name = "goalstack"
+
+    def plan(self, problem: PlanningProblem, limits: Limits = Limits()) -> PlanResult:
+        return _Run(problem, limits).run()
+
+
+class _Run:
+    """The state of one planning run: goal stack, bindings, world model and plan."""
+
+    def __init__(self, problem: PlanningProblem, limits: Limits) -> None:
+        self.problem = problem
+        self.limits = limits
+        self.unifier = Unifier(problem.types)
+        self.world = WorldModel(problem.state)
+        self.bindings: dict[Variable, Param] = {}
+        self.steps: list[PlanStep] = []
+        self.scopes = itertools.count(1)
+        self.variables: dict[Operator, tuple[Variable, ...]] = {}
+
+    def result(self, status: PlanStatus, reason: str = "", iterations: int = 0) -> PlanResult:
+        goal = resolve_condition(self.problem.goal, self.bindings)
+        return PlanResult(
+            status, GoalStackPlanner.name, goal, tuple(self.steps), reason, iterations
+        )
+
+    def stop(self, status: PlanStatus, reason: str, iterations: int) -> PlanResult:
+        return self.result(status, f"step {len(self.steps) + 1}: {reason}", iterations)
+
+    def show(self, c: Condition) -> str:
+        return str(resolve_condition(c, self.bindings))
+
+    def header(self, use: _Use) -> str:
+        return self.show(rename_condition(use.operator.header, use.rename))
+
+    def holds(self, c: Condition) -> bool:
+        extra = satisfy(self.world, c, self.unifier, self.bindings)
+        if extra is None:
+            return False
+        self.bindings.update(extra)
+        return True
+
+    def use(self, operator: Operator) -> dict[Variable, Variable]:
+        variables = self.variables.get(operator)
+        if variables is None:
+            variables = self.variables[operator] = operator.variables()
+        scope = next(self.scopes)
+        return {v: Variable(v.name, v.type, scope, v.spelling) for v in variables}
+
+    def apply(self, use: _Use) -> str | None:
+        """Apply an operator to the world model and the plan; a reason if it cannot be."""
+        try:
+            step, chosen = instantiate(
+                use.operator, use.rename, self.bindings, self.problem.types
+            )
+        except UninstantiableError as e:
+            return f"cannot apply {e.operator}: {e}"
+        self.bindings.update(chosen)
+        apply_step(step, self.world)
+        self.steps.append(step)
+        return None
+
+    def run(self) -> PlanResult:
+        stack = [_Entry(self.problem.goal, None, True)]
+        limits = self.limits
+        iterations = 0
+        while stack:
+            iterations += 1
+            if iterations > limits.max_iterations:
+                return self.stop(
+                    PlanStatus.LIMIT,
+                    f"gave up after {limits.max_iterations} goal-stack cycles",
+                    iterations,
+                )
+            entry = stack[-1]
+            if self.holds(entry.condition):  # B.1
+                owner = entry.owner
+                if owner is not None and entry.last:  # B.1.a
+                    for p in owner.preconditions:
+                        if not self.holds(p):  # B.1.a.1.b: 2.3.4
+                            return self.stop(
+                                PlanStatus.NEEDS_BACKTRACKING,
+                                f"{self.header(owner)} cannot"
+                                f" be applied: its precondition {self.show(p)} was met but"
+                                f" became false while achieving {self.show(entry.condition)};"
+                                " this needs backtracking (2.3.4), which the goalstack"
+                                " planner does not do (try --planner search)",
+                                iterations,
+                            )
+                    failure = self.apply(owner)
+                    if failure:
+                        return self.stop(PlanStatus.NO_PLAN, failure, iterations)
+                stack.pop()
+                continue
+
+            # B.2: the top goal is not true.
+            goal_text = self.show(entry.condition)
+            if entry.chosen is not None:
+                op = self.header(entry.chosen)
+                return self.stop(
+                    PlanStatus.NEEDS_BACKTRACKING,
+                    f"{op} was applied to achieve {goal_text}, but {goal_text} is not true"
+                    " afterwards; this needs backtracking (2.3.4)",
+                    iterations,
+                )
+            recurrence = self.recurrence(entry)
+            if recurrence:
+                return self.stop(
+                    PlanStatus.NEEDS_BACKTRACKING,
+                    f"the goal {goal_text} recurs on its own goal stack ({recurrence});"
+                    " achieving it would never end (infinite regress, 2.3.4)",
+                    iterations,
+                )
+            if len(stack) > limits.max_depth:
+                return self.stop(
+                    PlanStatus.LIMIT,
+                    f"the goal stack is deeper than {limits.max_depth} while achieving"
+                    f" {goal_text}",
+                    iterations,
+                )
+            candidates = self.candidates(entry.condition)  # B.2.a
+            if not candidates:  # B.2.b
+                needed = (
+                    f" (a precondition of {self.header(entry.owner)})"
+                    if entry.owner
+                    else ""
+                )
+                status = PlanStatus.NO_PLAN if entry.owner is None else PlanStatus.NEEDS_BACKTRACKING
+                return self.stop(
+                    status,
+                    f"no operator has an ADD LIST condition matching the goal {goal_text}{needed}",
+                    iterations,
+                )
+            best = (  # B.2.c
+                candidates[0]
+                if len(candidates) == 1
+                else select_best(
+                    candidates,
+                    self.world,
+                    self.unifier,
+                    self.bindings,
+                    self.problem.difficulties,
+                )
+            )
+            self.bindings.update(best.bindings)  # B.2.d
+            use = _Use(
+                best.operator,
+                best.rename,
+                best.preconditions,
+                entry,
+            )
+            entry.chosen = use
+            if not use.preconditions:  # applied at once (seed README, item 9)
+                failure = self.apply(use)
+                if failure:
+                    return self.stop(PlanStatus.NO_PLAN, failure, iterations)
+                continue
+            last = len(use.preconditions) - 1  # B.2.e: first precondition on top
+            for i in range(last, -1, -1):
+                stack.append(_Entry(use.preconditions[i], use, i == last))
+        return self.result(PlanStatus.SOLVED, iterations=iterations)
+
+    def candidates(self, goal: Condition) -> list[Candidate]:
+        """2.3.5: each operator with an ADD LIST condition matching ``goal``, in file order."""
+        out: list[Candidate] = []
+        seen: set[Operator] = set()
+        resolved = resolve_condition(goal, self.bindings)
+        for operator, add in self.problem.rules.by_added_name.get(goal.name, ()):
+            if operator in seen or len(add.args) != len(goal.args):
+                continue
+            rename = self.use(operator)
+            extra = self.unifier.unify(resolved, rename_condition(add, rename), self.bindings)
+            if extra is None:
+                continue
+            seen.add(operator)
+            pre = tuple(rename_condition(p, rename) for p in operator.preconditions)
+            out.append(Candidate(operator, rename, pre, extra))
+        return out
+
+    def recurrence(self, entry: _Entry) -> str:
+        """The chain of ancestors if ``entry``'s goal is one of them, else ''."""
+        key = _pattern_key(resolve_condition(entry.condition, self.bindings))
+        chain = [key]
+        e = entry.owner.goal if entry.owner else None
+        while e is not None:
+            k = _pattern_key(resolve_condition(e.condition, self.bindings))
+            chain.append(k)
+            if k == key:
+                return " <- ".join(chain)
+            e = e.owner.goal if e.owner else None
+        return ""
+

@@ -1,0 +1,76 @@
+"""What a planner is given, what it returns, and the interface every planner implements.
+
+The Job Planner's task (2.3): given the environmental conditions E, the goal g and the
+operator rules T, find actions t_1..t_n after which g is true. ``PlanningProblem`` holds the
+five inputs of 2.2; ``PlanResult`` is the outcome, a plan or the reason there is none.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from symbiont.language.terms import Condition, ObjectTypes, RuleSet
+from symbiont.planning.steps import PlanStep
+
+
+@dataclass(frozen=True, slots=True)
+class PlanningProblem:
+    """The five inputs of the Job Planner (2.2)."""
+
+    rules: RuleSet
+    state: tuple[Condition, ...]
+    goal: Condition
+    types: ObjectTypes = field(default_factory=ObjectTypes)
+    difficulties: frozenset[str] = frozenset()
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """Bounds that make every planner terminate."""
+
+    max_iterations: int = 1_000_000
+    """Goal-stack cycles (or search expansions) before giving up."""
+    max_depth: int = 10_000
+    """Deepest goal stack allowed."""
+
+
+class PlanStatus(enum.Enum):
+    SOLVED = "solved"
+    """A plan was found; after its last step the goal is true."""
+    NO_PLAN = "no-plan"
+    """The planner proved, or its method found, that it cannot reach the goal."""
+    NEEDS_BACKTRACKING = "needs-backtracking"
+    """2.3.4: the faithful goal-stack planner reached a point where backtracking is needed."""
+    LIMIT = "limit"
+    """A limit of ``Limits`` was reached first."""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    """The outcome of planning: status, plan (possibly partial), reason and counters."""
+
+    status: PlanStatus
+    planner: str
+    goal: Condition
+    steps: tuple[PlanStep, ...] = ()
+    reason: str = ""
+    iterations: int = 0
+
+    @property
+    def solved(self) -> bool:
+        return self.status is PlanStatus.SOLVED
+
+    @property
+    def plan(self) -> tuple[str, ...]:
+        """The task descriptions, as in Appendix B."""
+        return tuple(str(s.name) for s in self.steps)
+
+
+class Planner(Protocol):
+    """A Job Planner: anything that turns a ``PlanningProblem`` into a ``PlanResult``."""
+
+    name: str
+
+    def plan(self, problem: PlanningProblem, limits: Limits = ...) -> PlanResult: ...

@@ -1,0 +1,10 @@
+"""The planners Symbiont knows, by name; the CLI's ``--planner`` choices come from here."""
+
+from __future__ import annotations
+
+from symbiont.planning.goalstack import GoalStackPlanner
+from symbiont.planning.problem import Planner
+
+PLANNERS: dict[str, Planner] = {
+    GoalStackPlanner.name: GoalStackPlanner(),
+}
