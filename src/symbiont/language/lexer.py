@@ -15,10 +15,11 @@ from pathlib import Path
 
 from symbiont.errors import InputError
 
-IDENTIFIER_CHARS = frozenset(chr(c) for c in range(0x21, 0x7F)) - set(",#()*")
+
 """2.2.1's alphachar: printable ASCII except space, comma, '#', '(', ')' and '*'."""
 
-_TOKEN = re.compile(r"[ \t\r\n\f\v]+|([(),])|([^ \t\r\n\f\v(),]+)")
+_TOKEN = re.compile(r"[(),]|[^ \t\r\n\f\v(),]+")
+_FORBIDDEN = re.compile(r"[^!-~]|[,#()*]")
 
 
 class TokenKind(enum.Enum):
@@ -41,6 +42,9 @@ class Token:
         if self.kind is TokenKind.EOF:
             return "end of file"
         return repr(self.text)
+
+
+_PUNCTUATION = {"(": TokenKind.LPAREN, ")": TokenKind.RPAREN, ",": TokenKind.COMMA}
 
 
 class Source:
@@ -96,22 +100,19 @@ class Source:
         """The tokens of the whole text, ending with an EOF token."""
         out: list[Token] = []
         append = out.append
+        kinds = _PUNCTUATION
+        word = TokenKind.WORD
         for m in _TOKEN.finditer(self.text):
-            punct, word = m.group(1), m.group(2)
-            if punct is not None:
-                append(Token(TokenKind(punct), punct, m.start()))
-            elif word is not None:
-                append(Token(TokenKind.WORD, word, m.start()))
+            text = m.group()
+            append(Token(kinds.get(text, word), text, m.start()))
         append(Token(TokenKind.EOF, "", len(self.text)))
         return out
 
 
 def forbidden_char(text: str, start: int = 0) -> int:
     """Index of the first character of ``text[start:]`` not allowed in an identifier, or -1."""
-    for i in range(start, len(text)):
-        if text[i] not in IDENTIFIER_CHARS:
-            return i
-    return -1
+    m = _FORBIDDEN.search(text, start)
+    return -1 if m is None else m.start()
 
 
 def describe_char(ch: str) -> str:

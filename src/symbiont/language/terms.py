@@ -47,6 +47,13 @@ class Variable:
     type: str | None = None
     scope: int = 0
     spelling: str = field(default="", compare=False)
+    _hash: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_hash", hash((self.name, self.type, self.scope)))
+
+    def __hash__(self) -> int:  # variables are dictionary keys on every binding lookup
+        return self._hash
 
     @property
     def prefix(self) -> str:
@@ -71,12 +78,27 @@ Param = str | VarRef | Wildcard
 """A parameter: a constant (``str``), a variable reference, or the place-holder."""
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, eq=False)
 class Condition:
     """A condition: an identifier with zero or more parameters."""
 
     name: str
     args: tuple[Param, ...] = ()
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
+
+    def __hash__(self) -> int:  # conditions key every index of the world model: hash once
+        h = self._hash
+        if not h:
+            h = hash((self.name, self.args)) or 1
+            object.__setattr__(self, "_hash", h)
+        return h
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if type(other) is not Condition:
+            return NotImplemented
+        return self.name == other.name and self.args == other.args
 
     def __str__(self) -> str:
         if not self.args:

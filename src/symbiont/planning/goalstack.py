@@ -27,28 +27,20 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
-from symbiont.language.terms import Condition, Operator, Param, Variable
+from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
 from symbiont.planning.selection import Candidate, select_best
 from symbiont.planning.steps import (
+    OperatorUse,
     PlanStep,
     UninstantiableError,
     apply_step,
     instantiate,
-    rename_condition,
+    substitute,
+    use_of,
 )
-from symbiont.planning.unify import Unifier, resolve_condition
+from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.world import WorldModel, satisfy
-
-
-@dataclass(slots=True, eq=False)
-class _Use:
-    """One use of an operator rule: its variables renamed apart from every other use."""
-
-    operator: Operator
-    rename: dict[Variable, Variable]
-    preconditions: tuple[Condition, ...]
-    goal: _Entry
 
 
 @dataclass(slots=True, eq=False)
@@ -60,6 +52,14 @@ class _Entry:
     last: bool
     chosen: _Use | None = None
     """The operator chosen to achieve this goal, once the goal has been expanded."""
+
+
+@dataclass(slots=True, eq=False)
+class _Use:
+    """An operator chosen for a goal on the stack."""
+
+    use: OperatorUse
+    goal: _Entry
 
 
 def _pattern_key(c: Condition) -> str:
@@ -88,9 +88,11 @@ class _Run:
         self.steps: list[PlanStep] = []
         self.scopes = itertools.count(1)
         self.variables: dict[Operator, tuple[Variable, ...]] = {}
+        own = {v: VarRef(Variable(v.name, v.type, -1, v.spelling)) for v in problem.goal.variables()}
+        self.goal = substitute(problem.goal, own)
 
     def result(self, status: PlanStatus, reason: str = "", iterations: int = 0) -> PlanResult:
-        goal = resolve_condition(self.problem.goal, self.bindings)
+        goal = resolve_condition(self.goal, self.bindings)
         return PlanResult(
             status, GoalStackPlanner.name, goal, tuple(self.steps), reason, iterations
         )
@@ -101,29 +103,22 @@ class _Run:
     def show(self, c: Condition) -> str:
         return str(resolve_condition(c, self.bindings))
 
-    def header(self, use: _Use) -> str:
-        return self.show(rename_condition(use.operator.header, use.rename))
+    def header(self, chosen: _Use) -> str:
+        return self.show(chosen.use.header)
 
     def holds(self, c: Condition) -> bool:
+        if c in self.world:
+            return True
         extra = satisfy(self.world, c, self.unifier, self.bindings)
         if extra is None:
             return False
         self.bindings.update(extra)
         return True
 
-    def use(self, operator: Operator) -> dict[Variable, Variable]:
-        variables = self.variables.get(operator)
-        if variables is None:
-            variables = self.variables[operator] = operator.variables()
-        scope = next(self.scopes)
-        return {v: Variable(v.name, v.type, scope, v.spelling) for v in variables}
-
     def apply(self, use: _Use) -> str | None:
         """Apply an operator to the world model and the plan; a reason if it cannot be."""
         try:
-            step, chosen = instantiate(
-                use.operator, use.rename, self.bindings, self.problem.types
-            )
+            step, chosen = instantiate(use.use, self.bindings, self.problem.types)
         except UninstantiableError as e:
             return f"cannot apply {e.operator}: {e}"
         self.bindings.update(chosen)
@@ -132,7 +127,7 @@ class _Run:
         return None
 
     def run(self) -> PlanResult:
-        stack = [_Entry(self.problem.goal, None, True)]
+        stack = [_Entry(self.goal, None, True)]
         limits = self.limits
         iterations = 0
         while stack:
@@ -147,7 +142,7 @@ class _Run:
             if self.holds(entry.condition):  # B.1
                 owner = entry.owner
                 if owner is not None and entry.last:  # B.1.a
-                    for p in owner.preconditions:
+                    for p in owner.use.preconditions:
                         if not self.holds(p):  # B.1.a.1.b: 2.3.4
                             return self.stop(
                                 PlanStatus.NEEDS_BACKTRACKING,
@@ -214,50 +209,84 @@ class _Run:
                 )
             )
             self.bindings.update(best.bindings)  # B.2.d
-            use = _Use(
-                best.operator,
-                best.rename,
-                best.preconditions,
-                entry,
-            )
-            entry.chosen = use
-            if not use.preconditions:  # applied at once (seed README, item 9)
-                failure = self.apply(use)
+            chosen = entry.chosen = _Use(best.use, entry)
+            preconditions = best.use.preconditions
+            if not preconditions:  # applied at once (seed README, item 9)
+                failure = self.apply(chosen)
                 if failure:
                     return self.stop(PlanStatus.NO_PLAN, failure, iterations)
                 continue
-            last = len(use.preconditions) - 1  # B.2.e: first precondition on top
+            last = len(preconditions) - 1  # B.2.e: first precondition on top
+            bindings = self.bindings
             for i in range(last, -1, -1):
-                stack.append(_Entry(use.preconditions[i], use, i == last))
+                pre = resolve_condition(preconditions[i], bindings)
+                stack.append(_Entry(pre, chosen, i == last))
         return self.result(PlanStatus.SOLVED, iterations=iterations)
 
     def candidates(self, goal: Condition) -> list[Candidate]:
-        """2.3.5: each operator with an ADD LIST condition matching ``goal``, in file order."""
+        """2.3.5: each operator with an ADD LIST condition matching ``goal``, in file order.
+
+        The goal never holds a rule's own variables (uses are renamed apart), so it is
+        unified with the rule's ADD condition as written; what that binds in the rule is
+        substituted into every list of the rule at once (2.3.7), and the rule's remaining
+        variables are renamed to a fresh scope for this use.
+        """
         out: list[Candidate] = []
         seen: set[Operator] = set()
         resolved = resolve_condition(goal, self.bindings)
         for operator, add in self.problem.rules.by_added_name.get(goal.name, ()):
             if operator in seen or len(add.args) != len(goal.args):
                 continue
-            rename = self.use(operator)
-            extra = self.unifier.unify(resolved, rename_condition(add, rename), self.bindings)
+            extra = self.unifier.unify(resolved, add, self.bindings)
             if extra is None:
                 continue
             seen.add(operator)
-            pre = tuple(rename_condition(p, rename) for p in operator.preconditions)
-            out.append(Candidate(operator, rename, pre, extra))
+            out.append(self.candidate(operator, extra))
         return out
+
+    def candidate(self, operator: Operator, extra: dict[Variable, Param]) -> Candidate:
+        variables = self.variables.get(operator)
+        if variables is None:
+            variables = self.variables[operator] = operator.variables()
+        if all(type(extra.get(v)) is str for v in variables):  # the goal instantiates it all
+            return Candidate(use_of(operator, extra), {})
+        fresh: dict[Variable, Param] = {}
+        scope = 0
+
+        def final(p: Param) -> Param:
+            """Follow ``extra``; a rule variable left free becomes this use's own."""
+            nonlocal scope
+            p = resolve(p, {}, extra)
+            if type(p) is VarRef and p.variable.scope == 0:
+                v = p.variable
+                if v not in fresh:
+                    scope = scope or next(self.scopes)
+                    fresh[v] = VarRef(Variable(v.name, v.type, scope, v.spelling))
+                return substitute_param(p, fresh)
+            return p
+
+        local = {v: final(VarRef(v)) for v in variables}
+        outer = {k: final(v) for k, v in extra.items() if k.scope != 0}
+        return Candidate(use_of(operator, local), outer)
 
     def recurrence(self, entry: _Entry) -> str:
         """The chain of ancestors if ``entry``'s goal is one of them, else ''."""
-        key = _pattern_key(resolve_condition(entry.condition, self.bindings))
-        chain = [key]
+        goal = resolve_condition(entry.condition, self.bindings)
+        chain = [entry]
         e = entry.owner.goal if entry.owner else None
         while e is not None:
-            k = _pattern_key(resolve_condition(e.condition, self.bindings))
-            chain.append(k)
-            if k == key:
-                return " <- ".join(chain)
+            chain.append(e)
+            c = e.condition
+            if c.name == goal.name and len(c.args) == len(goal.args):
+                if _pattern_key(resolve_condition(c, self.bindings)) == _pattern_key(goal):
+                    return " <- ".join(self.show(x.condition) for x in chain)
             e = e.owner.goal if e.owner else None
         return ""
 
+
+def substitute_param(p: VarRef, local: dict[Variable, Param]) -> Param:
+    value = local[p.variable]
+    if type(value) is str:
+        return value + p.suffix
+    assert type(value) is VarRef
+    return VarRef(value.variable, value.suffix + p.suffix) if p.suffix else value

@@ -14,7 +14,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from symbiont.language.terms import Condition, Operator, Param, Variable
+from symbiont.language.terms import Param, Variable
+from symbiont.planning.steps import OperatorUse
 from symbiont.planning.unify import Bindings, Unifier
 from symbiont.planning.world import WorldModel, satisfy
 
@@ -23,12 +24,10 @@ from symbiont.planning.world import WorldModel, satisfy
 class Candidate:
     """An operator whose ADD list matches the goal, with the bindings that match it (2.3.5)."""
 
-    operator: Operator
-    rename: dict[Variable, Variable]
-    preconditions: tuple[Condition, ...]
-    """The preconditions in this use's variables."""
+    use: OperatorUse
+    """The rule with what matching the goal binds in it substituted."""
     bindings: dict[Variable, Param]
-    """What matching the goal against the ADD condition binds."""
+    """What matching binds outside the rule (in the goal's variables)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,7 +45,7 @@ def score(
     bindings: Bindings,
     difficulties: frozenset[str],
 ) -> Score:
-    pre = candidate.preconditions
+    pre = candidate.use.preconditions
     if not pre:
         return Score(0.0, 100.0)
     met = [p for p in pre if satisfy(world, p, unifier, bindings, candidate.bindings) is not None]

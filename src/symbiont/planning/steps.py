@@ -7,10 +7,18 @@ instantiated PRECONDITIONS, ADD and DELETE lists -- exactly what an EMT row need
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from symbiont.language.terms import Condition, ObjectTypes, Operator, Variable, VarRef, Wildcard
+from symbiont.language.terms import (
+    Condition,
+    ObjectTypes,
+    Operator,
+    Param,
+    Variable,
+    VarRef,
+    Wildcard,
+)
 from symbiont.planning.unify import Bindings, resolve_condition
 from symbiont.planning.world import WorldModel
 
@@ -40,51 +48,88 @@ class UninstantiableError(Exception):
         )
 
 
-def instantiate(
-    operator: Operator,
-    rename: dict[Variable, Variable] | None,
-    bindings: Bindings,
-    types: ObjectTypes,
-) -> tuple[PlanStep, dict[Variable, str]]:
-    """Instantiate ``operator`` under ``bindings``; also return the objects it chose.
+@dataclass(frozen=True, slots=True)
+class OperatorUse:
+    """An operator rule with its parameters substituted for one use of it (2.3.7).
 
-    ``rename`` maps the rule's variables to the variables of this use of the rule. A ``#Type``
-    variable still free takes the first object of that type in the types input (2.2.4);
-    a free ``*`` variable, or a ``-`` in the header or ADD list, raises ``UninstantiableError``.
+    Conditions are in the use's own variables: those the goal did not instantiate are
+    renamed apart from every other use, so bindings never leak between two uses of a rule.
+    """
+
+    operator: Operator
+    header: Condition
+    preconditions: tuple[Condition, ...]
+    add_list: tuple[Condition, ...]
+    delete_list: tuple[Condition, ...]
+
+
+def substitute(c: Condition, local: Mapping[Variable, Param]) -> Condition:
+    """Replace the rule variables of ``c`` by their values in ``local`` (2.3.7)."""
+    args = c.args
+    if not args:
+        return c
+    out: list[Param] = []
+    changed = False
+    for a in args:
+        if type(a) is VarRef:
+            value = local.get(a.variable)
+            if value is not None:
+                changed = True
+                if type(value) is str:
+                    a = value + a.suffix
+                elif a.suffix:
+                    a = VarRef(value.variable, value.suffix + a.suffix)  # type: ignore[union-attr]
+                else:
+                    a = value
+        out.append(a)
+    return Condition(c.name, tuple(out)) if changed else c
+
+
+def use_of(operator: Operator, local: Mapping[Variable, Param]) -> OperatorUse:
+    """The operator with ``local`` substituted for its variables in every list."""
+    return OperatorUse(
+        operator,
+        substitute(operator.header, local),
+        tuple(substitute(c, local) for c in operator.preconditions),
+        tuple(substitute(c, local) for c in operator.add_list),
+        tuple(substitute(c, local) for c in operator.delete_list),
+    )
+
+
+def instantiate(
+    use: OperatorUse, bindings: Bindings, types: ObjectTypes
+) -> tuple[PlanStep, dict[Variable, str]]:
+    """The plan step of ``use`` under ``bindings``; also the objects it chose.
+
+    A ``#Type`` variable still free takes the first object of that type in the types input
+    (2.2.4); a free ``*`` variable, or a ``-`` in the header or ADD list, raises
+    ``UninstantiableError``.
     """
     chosen: dict[Variable, str] = {}
-    header = rename_condition(operator.header, rename) if rename else operator.header
 
     def ground(c: Condition, allow_wildcard: bool) -> Condition:
-        if rename:
-            c = rename_condition(c, rename)
-        c = resolve_condition(c, bindings, chosen)
-        for a in c.args:
-            if type(a) is VarRef:
-                v = a.variable
+        c = resolve_condition(c, bindings)
+        if chosen:
+            c = resolve_condition(c, chosen)
+        free = [a for a in c.args if type(a) is VarRef]
+        if free:
+            for a in free:
+                v = a.variable  # type: ignore[union-attr]
                 objects = types.objects_of.get(v.type, ()) if v.type else ()
                 if not objects:
-                    raise UninstantiableError(resolve_condition(header, bindings), str(a))
-                chosen[v] = objects[0]
-        c = resolve_condition(c, bindings, chosen)
+                    header = resolve_condition(use.header, bindings)
+                    raise UninstantiableError(header, str(a))
+                chosen.setdefault(v, objects[0])
+            c = resolve_condition(c, chosen)
         if not allow_wildcard and Wildcard.ANY in c.args:
             raise UninstantiableError(c, "'-'")
         return c
 
-    name = ground(operator.header, False)
-    pre = tuple(ground(c, True) for c in operator.preconditions)
-    add = tuple(ground(c, False) for c in operator.add_list)
-    dele = tuple(ground(c, True) for c in operator.delete_list)
-    return PlanStep(operator, name, pre, add, dele), chosen
-
-
-def rename_condition(c: Condition, rename: dict[Variable, Variable]) -> Condition:
-    if not c.args:
-        return c
-    return Condition(
-        c.name,
-        tuple(VarRef(rename[a.variable], a.suffix) if type(a) is VarRef else a for a in c.args),
-    )
+    name = ground(use.header, False)
+    pre = tuple(ground(c, True) for c in use.preconditions)
+    add = tuple(ground(c, False) for c in use.add_list)
+    dele = tuple(ground(c, True) for c in use.delete_list)
+    return PlanStep(use.operator, name, pre, add, dele), chosen
 
 
 def matches_pattern(pattern: Condition, atom: Condition) -> bool:

@@ -47,9 +47,10 @@ class WorldModel:
         self._all[c] = None
         n = len(c.args)
         self._by_name.setdefault((c.name, n), {})[c] = None
-        by_arg = self._by_arg
-        for i, a in enumerate(c.args):
-            by_arg.setdefault((c.name, n, i, a), {})[c] = None  # type: ignore[arg-type]
+        if n > 1:  # a pattern over one parameter is either ground or uses the name index
+            by_arg = self._by_arg
+            for i, a in enumerate(c.args):
+                by_arg.setdefault((c.name, n, i, a), {})[c] = None  # type: ignore[arg-type]
         return True
 
     def remove(self, c: Condition) -> bool:
@@ -59,8 +60,9 @@ class WorldModel:
         del self._all[c]
         n = len(c.args)
         del self._by_name[(c.name, n)][c]
-        for i, a in enumerate(c.args):
-            del self._by_arg[(c.name, n, i, a)][c]  # type: ignore[index]
+        if n > 1:
+            for i, a in enumerate(c.args):
+                del self._by_arg[(c.name, n, i, a)][c]  # type: ignore[index]
         return True
 
     def candidates(self, name: str, args: tuple[Param, ...]) -> Iterable[Condition]:
@@ -68,7 +70,7 @@ class WorldModel:
         constant of ``args`` at the smallest index; other parameters are not checked."""
         n = len(args)
         best = self._by_name.get((name, n), _NONE)
-        if len(best) <= 1:
+        if len(best) <= 1 or n <= 1:
             return best
         by_arg = self._by_arg
         for i, a in enumerate(args):
