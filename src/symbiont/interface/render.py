@@ -55,7 +55,7 @@ def tree_text(tree: TaskTree, width: int = 100) -> str:
         if len(s.elements) == 1:
             root.add(f"{s.id}. {s.elements[0]}")
         else:
-            branch = root.add(f"{s.id}. {s.name}")
+            branch = root.add(f"{s.id}. " + " + ".join(e.name.name for e in s.elements))
             for e in s.elements:
                 branch.add(str(e))
     buf = io.StringIO()

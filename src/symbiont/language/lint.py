@@ -17,7 +17,15 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from symbiont.language.terms import Condition, Operator, RuleSet, SourcePlace, Variable, Wildcard
+from symbiont.language.terms import (
+    Condition,
+    Occurrence,
+    Operator,
+    RuleSet,
+    SourcePlace,
+    Variable,
+    Wildcard,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,7 +61,7 @@ def lint_rules(rules: RuleSet, difficulties: Iterable[str] = ()) -> list[LintWar
 def _lint_operator(op: Operator) -> list[LintWarning]:
     out: list[LintWarning] = []
     rule = str(op.header)
-    by_var: dict[Variable, list] = {}
+    by_var: dict[Variable, list[Occurrence]] = {}
     for occ in op.occurrences:
         by_var.setdefault(occ.variable, []).append(occ)
     for var, occs in by_var.items():
@@ -102,27 +110,43 @@ def _lint_prefixes(op: Operator, rule: str) -> list[LintWarning]:
 
 
 def _lint_instantiation(op: Operator, rule: str) -> list[LintWarning]:
-    out = []
     if not op.add_list:
         return [LintWarning(op.place, rule, "the ADD_LIST is empty, so no goal selects this rule")]
+    out = []
+    places = {}
+    for occ in op.occurrences:
+        places.setdefault(occ.variable, occ.place)
     for a in op.add_list:
         if Wildcard.ANY in a.args:
             out.append(
-                LintWarning(op.place, rule, f"the ADD LIST condition {a} can never be instantiated: '-' is not a value")
+                LintWarning(
+                    op.place,
+                    rule,
+                    f"the ADD LIST condition {a} can never be instantiated: '-' is not a value",
+                )
             )
     pre_vars = _vars(op.preconditions)
     effects = (op.header, *op.add_list, *op.delete_list)
     for a in op.add_list:
+        if Wildcard.ANY in a.args:
+            continue
         bound = pre_vars | _vars([a])
+        free: dict[Variable, None] = {}
+        stuck: list[str] = []
         for c in effects:
-            free = [v for v in c.variables() if v.type is None and v not in bound]
-            for v in free:
-                out.append(
-                    LintWarning(
-                        op.place,
-                        rule,
-                        f"{c} can never be instantiated when the rule is chosen for a goal"
-                        f" matching {a}: {v} is bound by neither that goal nor a precondition",
-                    )
+            missing = [v for v in c.variables() if v.type is None and v not in bound]
+            if missing:
+                stuck.append(str(c))
+                free.update(dict.fromkeys(missing))
+        if free:
+            names = ", ".join(map(str, free))
+            verb = "is" if len(free) == 1 else "are"
+            out.append(
+                LintWarning(
+                    places.get(next(iter(free)), op.place),
+                    rule,
+                    f"chosen for a goal matching {a}, {names} {verb} bound by neither the goal"
+                    f" nor a precondition, so {', '.join(stuck)} can never be instantiated",
                 )
+            )
     return out

@@ -142,6 +142,8 @@ def build_emt(steps: Sequence[PlanStep]) -> ExecutionMonitoringTable:
         for a in step.add_list:
             old = open_span.get(a)
             if old is not None:
+                if spans[old][1] == k:  # listed twice in one ADD list
+                    continue
                 spans[old][2] = k + 1
             else:
                 live.add(a)

@@ -1,0 +1,47 @@
+"""Shared fixtures: where the report's files and the examples are, and a problem builder."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from symbiont.job import Job, load_job, read_job_file
+from symbiont.language.lexer import Source
+from symbiont.language.parser import parse_difficulties, parse_goal, parse_rules, parse_state, parse_types
+from symbiont.language.terms import ObjectTypes
+from symbiont.planning.problem import PlanningProblem
+
+REPO = Path(__file__).resolve().parent.parent
+EXAMPLES = REPO / "examples"
+CRANFIELD_SEED = REPO / "tests" / "fixtures" / "cranfield"
+
+ProblemFactory = Callable[..., PlanningProblem]
+
+
+def make_problem(
+    rules: str,
+    state: str,
+    goal: str,
+    types: str | None = None,
+    difficulties: str = "",
+) -> PlanningProblem:
+    """A planning problem from the texts of its five inputs, through the real parsers."""
+    object_types = parse_types(Source("types.txt", types)) if types else ObjectTypes()
+    return PlanningProblem(
+        parse_rules(Source("rules.txt", rules), object_types),
+        parse_state(Source("state.txt", state)),
+        parse_goal(Source("goal", goal), object_types),
+        object_types,
+        frozenset(parse_difficulties(Source("difficulties.txt", difficulties))),
+    )
+
+
+@pytest.fixture
+def problem_from() -> ProblemFactory:
+    return make_problem
+
+
+def load_example(name: str) -> Job:
+    return load_job(read_job_file(EXAMPLES / name))

@@ -1,0 +1,150 @@
+"""The ``symbiont`` command, run as a user runs it."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import CRANFIELD_SEED, EXAMPLES, REPO
+from symbiont.interface.cli import main
+
+CRANFIELD = str(EXAMPLES / "cranfield")
+
+
+def run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "symbiont", *args], capture_output=True, text=True, cwd=REPO
+    )
+
+
+def test_plan_json_is_one_object_with_plan_emt_and_tree() -> None:
+    proc = run("plan", "examples/cranfield", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert set(out) == {"goal", "planner", "plan", "emt", "task_tree"}
+    assert out["goal"] == "Assembled(Benchmark)" and out["planner"] == "goalstack"
+    assert out["plan"] == (CRANFIELD_SEED / "expected-plan-assembled.txt").read_text().split()
+    assert len(out["emt"]) == 119
+    assert out["emt"][2] == {
+        "subtask": "Grasp(Casing1)",
+        "preconditions": ["Handempty", "Found(Casing1)", "At(Hand,Casing1:Hover_pos)"],
+        "continuing": [],
+        "add": ["Grasped(Casing1)"],
+        "delete": ["Handempty", "Inserted(Casing1,-)", "Positioned(Casing1,-)"],
+    }
+    assert out["task_tree"]["job"] == "Cranfield Benchmark assembly"
+    assert out["task_tree"]["subtasks"][0] == {
+        "id": 1,
+        "name": "Find(Casing1) + Move_Arm(Curr_Loc,Casing1:Hover_pos)",
+        "elements": ["Find(Casing1)", "Move_Arm(Curr_Loc,Casing1:Hover_pos)"],
+    }
+
+
+def test_plan_text_like_appendix_b(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", CRANFIELD]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "Plan Number  Task Description"
+    assert lines[1].split() == ["1", "Find(Casing1)"]
+    assert lines[119].split() == ["119", "Complete_Assembly(Benchmark)"]
+    assert len(lines) == 120
+
+
+def test_plan_text_with_emt_and_tree(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", CRANFIELD, "--emt", "--tree"]) == 0
+    out = capsys.readouterr().out
+    assert "Subtask: Release(Lever)\nPreconditions: Grasped(Lever)\n" in out
+    assert (
+        "Continuing Conditions: Positioned(Lever,Jig_axis)\n"
+        "                       Positioned(Casing1,Jig_lower_center)\n"
+    ) in out
+    assert "Job: Cranfield Benchmark assembly" in out
+    assert "1. Find + Move_Arm" in out
+
+
+def test_inputs_as_flags_equal_the_job_folder(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", CRANFIELD, "--format", "json"]) == 0
+    from_folder = json.loads(capsys.readouterr().out)
+    args = [
+        "plan",
+        "--rules", str(CRANFIELD_SEED / "rules.txt"),
+        "--state", str(CRANFIELD_SEED / "initial-disassembled.txt"),
+        "--goal", "Assembled(Benchmark)",
+        "--format", "json",
+    ]  # fmt: skip
+    assert main(args) == 0
+    from_flags = json.loads(capsys.readouterr().out)
+    assert from_flags["plan"] == from_folder["plan"]
+    assert from_flags["emt"] == from_folder["emt"]
+
+
+def test_flags_override_the_job(capsys: pytest.CaptureFixture[str]) -> None:
+    state = EXAMPLES / "cranfield-disassembly" / "assembled.txt"
+    code = main(["plan", CRANFIELD, "--state", str(state), "--goal", "Disassembled(Benchmark)"])
+    assert code == 0
+    assert "Complete_Disassembly(Benchmark)" in capsys.readouterr().out
+
+
+def test_output_file(tmp_path: Path) -> None:
+    out = tmp_path / "plan.json"
+    assert main(["plan", CRANFIELD, "--format", "json", "-o", str(out)]) == 0
+    assert len(json.loads(out.read_text())["plan"]) == 119
+
+
+def test_no_plan_exits_1_with_the_reason(tmp_path: Path) -> None:
+    (tmp_path / "state.txt").write_text("At(Hand,Starting_Loc)\n")
+    proc = run(
+        "plan",
+        "--rules", str(CRANFIELD_SEED / "rules.txt"),
+        "--state", str(tmp_path / "state.txt"),
+        "--goal", "Grasped(Lever)",
+    )  # fmt: skip
+    assert proc.returncode == 1
+    assert proc.stdout == ""
+    assert proc.stderr.startswith("symbiont: no plan for Grasped(Lever): step 1:")
+    assert "recurs on its own goal stack" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_check_warns_about_the_capitalised_variable() -> None:
+    proc = run("check", "examples/cranfield")
+    assert proc.returncode == 0
+    lines = proc.stdout.splitlines()
+    assert lines[0] == (
+        "examples/cranfield/rules.txt:69:48: warning: Grasp(*object): *Object (line 69) and"
+        " *object (line 61) are one variable: names are compared ignoring case"
+    )
+    assert lines[-1].endswith("; 1 warning")
+
+
+def test_check_warns_about_single_use_variables_and_uninstantiable_effects(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rules = tmp_path / "rules.txt"
+    rules.write_text(
+        "Look(*obj) PRECONDITIONS: At(Hand,*where) END\n"
+        "  DELETE_LIST: END\n"
+        "  ADD_LIST: Seen(*obj) Known(*other) Near(-) END\n"
+        "Noop PRECONDITIONS: END DELETE_LIST: END ADD_LIST: END\n"
+    )
+    (tmp_path / "state.txt").write_text("At(Hand,Home)\n")
+    code = main(["check", "--rules", str(rules), "--state", str(tmp_path / "state.txt"), "--goal", "Seen(X)"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert f"{rules}:1:35: warning: Look(*obj): *where appears in one place only" in out
+    assert "*other appears in one place only" in out
+    assert (
+        f"{rules}:3:30: warning: Look(*obj): chosen for a goal matching Seen(*obj), *other is"
+        " bound by neither the goal nor a precondition, so Known(*other) can never be"
+        " instantiated"
+    ) in out
+    assert (
+        "chosen for a goal matching Known(*other), *obj is bound by neither the goal nor a"
+        " precondition, so Look(*obj), Seen(*obj) can never be instantiated"
+    ) in out
+    assert "the ADD LIST condition Near(-) can never be instantiated" in out
+    assert f"{rules}:4:1: warning: Noop: the ADD_LIST is empty" in out
+    assert out.splitlines()[-1].endswith("; 6 warnings")
