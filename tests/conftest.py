@@ -9,7 +9,13 @@ import pytest
 
 from symbiont.job import Job, load_job, read_job_file
 from symbiont.language.lexer import Source
-from symbiont.language.parser import parse_difficulties, parse_goal, parse_rules, parse_state, parse_types
+from symbiont.language.parser import (
+    parse_difficulties,
+    parse_goal,
+    parse_rules,
+    parse_state,
+    parse_types,
+)
 from symbiont.language.terms import ObjectTypes
 from symbiont.planning.problem import PlanningProblem
 

@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from conftest import CRANFIELD_SEED, EXAMPLES, REPO
+
 from symbiont.interface.cli import main
 
 CRANFIELD = str(EXAMPLES / "cranfield")
@@ -131,7 +131,17 @@ def test_check_warns_about_single_use_variables_and_uninstantiable_effects(
         "Noop PRECONDITIONS: END DELETE_LIST: END ADD_LIST: END\n"
     )
     (tmp_path / "state.txt").write_text("At(Hand,Home)\n")
-    code = main(["check", "--rules", str(rules), "--state", str(tmp_path / "state.txt"), "--goal", "Seen(X)"])
+    code = main(
+        [
+            "check",
+            "--rules",
+            str(rules),
+            "--state",
+            str(tmp_path / "state.txt"),
+            "--goal",
+            "Seen(X)",
+        ]
+    )
     assert code == 0
     out = capsys.readouterr().out
     assert f"{rules}:1:35: warning: Look(*obj): *where appears in one place only" in out

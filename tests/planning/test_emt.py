@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+from conftest import ProblemFactory
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ProblemFactory
 from symbiont.language.terms import Condition, Operator, Wildcard
 from symbiont.planning.emt import build_emt
 from symbiont.planning.goalstack import GoalStackPlanner

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from conftest import CRANFIELD_SEED, ProblemFactory, load_example
+
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.problem import Limits, PlanStatus
 from symbiont.planning.validate import validate_plan
@@ -59,7 +59,10 @@ def test_typed_rule_selection_and_object_choice() -> None:
     assert result.solved, result.reason
     # 'Presented' is difficult and met for the feeder's Small_pin_2: the feeder rule wins
     # for the #S_pin; a #L_pin goal cannot use it and Grasp takes the first L_pin object.
-    assert result.plan[:2] == ("Move_Arm(Curr_Loc,Feeder:Hover_pos)", "Pick_from_feeder(Small_pin_2)")
+    assert result.plan[:2] == (
+        "Move_Arm(Curr_Loc,Feeder:Hover_pos)",
+        "Pick_from_feeder(Small_pin_2)",
+    )
     assert "Grasp(Large_pin_1)" in result.plan
     assert not any("Pick_from_feeder(Large" in a for a in result.plan)
     assert result.plan[-1] == "Complete_Kit(Tray)"
@@ -71,9 +74,14 @@ def test_without_difficulties_percent_achieved_picks_the_feeder_too(
 ) -> None:
     rules = (load_example("pin-kitting").inputs.rules or "").read_text()  # type: ignore[union-attr]
     types = "Small_pin_1 S_pin\nSmall_pin_2 S_pin\nLarge_pin_1 L_pin\nGauge_1 Gauge\n"
-    p = problem_from(rules, "Handempty Presented(Small_pin_2) Powered(Gauge_1)", "Grasped(#S_pin)", types)
+    p = problem_from(
+        rules, "Handempty Presented(Small_pin_2) Powered(Gauge_1)", "Grasped(#S_pin)", types
+    )
     # Feeder: 2 of 3 preconditions met; Grasp: 1 of 3.
-    assert PLANNER.plan(p).plan == ("Move_Arm(Curr_Loc,Feeder:Hover_pos)", "Pick_from_feeder(Small_pin_2)")
+    assert PLANNER.plan(p).plan == (
+        "Move_Arm(Curr_Loc,Feeder:Hover_pos)",
+        "Pick_from_feeder(Small_pin_2)",
+    )
 
 
 def test_operator_without_preconditions_is_applied_at_once(problem_from: ProblemFactory) -> None:
@@ -83,7 +91,9 @@ def test_operator_without_preconditions_is_applied_at_once(problem_from: Problem
 
 
 def test_goal_already_true_gives_empty_plan(problem_from: ProblemFactory) -> None:
-    result = PLANNER.plan(problem_from("A PRECONDITIONS: END DELETE_LIST: END ADD_LIST: B END", "B", "B"))
+    result = PLANNER.plan(
+        problem_from("A PRECONDITIONS: END DELETE_LIST: END ADD_LIST: B END", "B", "B")
+    )
     assert result.solved and result.plan == ()
 
 
@@ -133,7 +143,9 @@ def test_infinite_regress_is_detected(problem_from: ProblemFactory) -> None:
 def test_limits_end_planning_with_a_reason(problem_from: ProblemFactory) -> None:
     rules = (CRANFIELD_SEED / "rules.txt").read_text()
     state = (CRANFIELD_SEED / "initial-disassembled.txt").read_text()
-    result = PLANNER.plan(problem_from(rules, state, "Assembled(Benchmark)"), Limits(max_iterations=50))
+    result = PLANNER.plan(
+        problem_from(rules, state, "Assembled(Benchmark)"), Limits(max_iterations=50)
+    )
     assert result.status is PlanStatus.LIMIT and "50 goal-stack cycles" in result.reason
 
 

@@ -1,4 +1,7 @@
-"""Matching and instantiation, with the report's own examples (2.2.1 NOTE, 2.3.1, 2.3.2, 2.3.5, 2.3.7)."""
+"""Matching and instantiation, with the report's own examples.
+
+Sections 2.2.1 (NOTE), 2.3.1, 2.3.2, 2.3.5 and 2.3.7.
+"""
 
 from __future__ import annotations
 
@@ -130,7 +133,10 @@ def test_typed_goal_matches_star_effect_and_keeps_its_type() -> None:
 
 def test_template_parameter_matches_by_suffix() -> None:
     # *loc>Hover_pos against Site_1>Hover_pos binds *loc to Site_1; another suffix fails
-    rule = "Insert(*object,*loc) PRECONDITIONS: END DELETE_LIST: END ADD_LIST: At(Hand,*loc>Hover_pos) END"
+    rule = (
+        "Insert(*object,*loc) PRECONDITIONS: END DELETE_LIST: END"
+        " ADD_LIST: At(Hand,*loc>Hover_pos) END"
+    )
     add = parse_rules(Source("r", rule)).operators[0].add_list[0]
     u = Unifier(TYPES)
     extra = u.unify(cond("At(Hand,Site_1>Hover_pos)"), add, {})

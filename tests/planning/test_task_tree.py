@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from conftest import load_example
+
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.task_tree import Grouping, build_task_tree
 
@@ -19,7 +20,10 @@ def test_find_and_its_move_arm_are_one_subtask() -> None:
     assert len(tree.subtasks) == 119 - 34
     first = tree.subtasks[0]
     assert first.id == 1 and first.first_step == 1
-    assert [str(e) for e in first.elements] == ["Find(Casing1)", "Move_Arm(Curr_Loc,Casing1:Hover_pos)"]
+    assert [str(e) for e in first.elements] == [
+        "Find(Casing1)",
+        "Move_Arm(Curr_Loc,Casing1:Hover_pos)",
+    ]
     assert first.name == "Find(Casing1) + Move_Arm(Curr_Loc,Casing1:Hover_pos)"
     second = tree.subtasks[1]
     assert (second.id, second.first_step, second.name) == (2, 3, "Grasp(Casing1)")
@@ -37,7 +41,9 @@ def test_without_groupings_every_operator_is_a_subtask() -> None:
 def test_groupings_are_configurable_and_tried_in_order() -> None:
     steps = cranfield_steps()
     tree = build_task_tree(
-        "job", steps, [Grouping(("Grasp", "Find", "Move_Arm", "Place")), Grouping(("Find", "Move_Arm"))]
+        "job",
+        steps,
+        [Grouping(("Grasp", "Find", "Move_Arm", "Place")), Grouping(("Find", "Move_Arm"))],
     )
     names = [s.name for s in tree.subtasks[:3]]
     assert names == [

@@ -59,9 +59,7 @@ def tree_text(tree: TaskTree, width: int = 100) -> str:
             for e in s.elements:
                 branch.add(str(e))
     buf = io.StringIO()
-    Console(file=buf, width=width, color_system=None, highlight=False).print(
-        root, markup=False
-    )
+    Console(file=buf, width=width, color_system=None, highlight=False).print(root, markup=False)
     return buf.getvalue()
 
 
@@ -88,9 +86,7 @@ def tree_json(tree: TaskTree) -> dict[str, Any]:
     }
 
 
-def plan_json(
-    result: PlanResult, emt: ExecutionMonitoringTable, tree: TaskTree
-) -> dict[str, Any]:
+def plan_json(result: PlanResult, emt: ExecutionMonitoringTable, tree: TaskTree) -> dict[str, Any]:
     """The one JSON object of ``symbiont plan --format json``."""
     return {
         "goal": str(result.goal),

@@ -24,6 +24,7 @@ from symbiont.language.terms import (
     RuleSet,
     SourcePlace,
     Variable,
+    VarRef,
     Wildcard,
 )
 
@@ -47,14 +48,10 @@ def lint_rules(rules: RuleSet, difficulties: Iterable[str] = ()) -> list[LintWar
     out: list[LintWarning] = []
     for op in rules:
         out.extend(_lint_operator(op))
-    mentioned = {
-        c.name for op in rules for c in (*op.preconditions, *op.add_list, *op.delete_list)
-    }
+    mentioned = {c.name for op in rules for c in (*op.preconditions, *op.add_list, *op.delete_list)}
     for d in difficulties:
         if d not in mentioned:
-            out.append(
-                LintWarning(None, "difficulties", f"{d!r} is not a condition of any rule")
-            )
+            out.append(LintWarning(None, "difficulties", f"{d!r} is not a condition of any rule"))
     return out
 
 
@@ -82,8 +79,7 @@ def _lint_operator(op: Operator) -> list[LintWarning]:
                 LintWarning(
                     first.place,
                     rule,
-                    f"*{first.spelling} appears in one place only; if any value will do,"
-                    " write '-'",
+                    f"*{first.spelling} appears in one place only; if any value will do, write '-'",
                 )
             )
     out.extend(_lint_prefixes(op, rule))
@@ -97,7 +93,7 @@ def _lint_prefixes(op: Operator, rule: str) -> list[LintWarning]:
     places = {occ.variable: occ.place for occ in op.occurrences}
     for c in conditions:
         for a in c.args:
-            if type(a) is not str and a is not Wildcard.ANY and a.suffix[:1].isalnum():
+            if isinstance(a, VarRef) and a.suffix[:1].isalnum():
                 out.append(
                     LintWarning(
                         places.get(a.variable, op.place),
@@ -113,7 +109,7 @@ def _lint_instantiation(op: Operator, rule: str) -> list[LintWarning]:
     if not op.add_list:
         return [LintWarning(op.place, rule, "the ADD_LIST is empty, so no goal selects this rule")]
     out = []
-    places = {}
+    places: dict[Variable, SourcePlace] = {}
     for occ in op.occurrences:
         places.setdefault(occ.variable, occ.place)
     for a in op.add_list:

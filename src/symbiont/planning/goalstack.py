@@ -72,8 +72,8 @@ class GoalStackPlanner:
 
     name = "goalstack"
 
-    def plan(self, problem: PlanningProblem, limits: Limits = Limits()) -> PlanResult:
-        return _Run(problem, limits).run()
+    def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
+        return _Run(problem, limits or Limits()).run()
 
 
 class _Run:
@@ -88,7 +88,9 @@ class _Run:
         self.steps: list[PlanStep] = []
         self.scopes = itertools.count(1)
         self.variables: dict[Operator, tuple[Variable, ...]] = {}
-        own = {v: VarRef(Variable(v.name, v.type, -1, v.spelling)) for v in problem.goal.variables()}
+        own = {
+            v: VarRef(Variable(v.name, v.type, -1, v.spelling)) for v in problem.goal.variables()
+        }
         self.goal = substitute(problem.goal, own)
 
     def result(self, status: PlanStatus, reason: str = "", iterations: int = 0) -> PlanResult:
@@ -180,18 +182,15 @@ class _Run:
             if len(stack) > limits.max_depth:
                 return self.stop(
                     PlanStatus.LIMIT,
-                    f"the goal stack is deeper than {limits.max_depth} while achieving"
-                    f" {goal_text}",
+                    f"the goal stack is deeper than {limits.max_depth} while achieving {goal_text}",
                     iterations,
                 )
             candidates = self.candidates(entry.condition)  # B.2.a
             if not candidates:  # B.2.b
-                needed = (
-                    f" (a precondition of {self.header(entry.owner)})"
-                    if entry.owner
-                    else ""
+                needed = f" (a precondition of {self.header(entry.owner)})" if entry.owner else ""
+                status = (
+                    PlanStatus.NO_PLAN if entry.owner is None else PlanStatus.NEEDS_BACKTRACKING
                 )
-                status = PlanStatus.NO_PLAN if entry.owner is None else PlanStatus.NEEDS_BACKTRACKING
                 return self.stop(
                     status,
                     f"no operator has an ADD LIST condition matching the goal {goal_text}{needed}",

@@ -114,7 +114,7 @@ def instantiate(
         free = [a for a in c.args if type(a) is VarRef]
         if free:
             for a in free:
-                v = a.variable  # type: ignore[union-attr]
+                v = a.variable
                 objects = types.objects_of.get(v.type, ()) if v.type else ()
                 if not objects:
                     header = resolve_condition(use.header, bindings)

@@ -28,20 +28,22 @@ _EMPTY: dict[Variable, Param] = {}
 
 def resolve(p: Param, bindings: Bindings, extra: Bindings = _EMPTY) -> Param:
     """The parameter with every bound variable replaced by its value."""
-    if type(p) is not VarRef:
+    if not isinstance(p, VarRef):
         return p
+    ref = p
     suffix = ""
     while True:
-        v = p.variable
+        v = ref.variable
         value = extra.get(v)
         if value is None:
             value = bindings.get(v)
         if value is None:
-            return VarRef(v, p.suffix + suffix) if suffix else p
-        suffix = p.suffix + suffix
-        if type(value) is str:
-            return value + suffix
-        p = value  # type: ignore[assignment]
+            return VarRef(v, ref.suffix + suffix) if suffix else ref
+        suffix = ref.suffix + suffix
+        if isinstance(value, VarRef):
+            ref = value
+        else:
+            return f"{value}{suffix}"
 
 
 def resolve_condition(c: Condition, bindings: Bindings, extra: Bindings = _EMPTY) -> Condition:
@@ -114,9 +116,7 @@ class Unifier:
             return self._bind(p.variable, VarRef(q.variable, s2[: len(s2) - len(s1)]), extra)
         return False
 
-    def unify(
-        self, a: Condition, b: Condition, bindings: Bindings
-    ) -> dict[Variable, Param] | None:
+    def unify(self, a: Condition, b: Condition, bindings: Bindings) -> dict[Variable, Param] | None:
         """New bindings that make ``a`` and ``b`` equal, or ``None`` if none exist."""
         if a.name != b.name or len(a.args) != len(b.args):
             return None

@@ -48,7 +48,9 @@ def validate_plan(problem: PlanningProblem, actions: Sequence[Condition]) -> Val
     for k, action in enumerate(actions, 1):
         operators = problem.rules.named(action.name)
         if not operators:
-            return Validation(False, tuple(done), k, None, f"no operator rule is named {action.name}")
+            return Validation(
+                False, tuple(done), k, None, f"no operator rule is named {action.name}"
+            )
         failure: tuple[Condition | None, str] | None = None
         first: tuple[Condition | None, str] = (None, f"no rule named {action.name} applies")
         for op in operators:

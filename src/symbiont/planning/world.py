@@ -102,7 +102,11 @@ def satisfy(
     c) a ``#Type`` variable instantiated to a world object of that type. The first world
     condition that matches (in insertion order) decides.
     """
-    p = resolve_condition(pattern, bindings, extra) if extra else resolve_condition(pattern, bindings)
+    p = (
+        resolve_condition(pattern, bindings, extra)
+        if extra
+        else resolve_condition(pattern, bindings)
+    )
     if p in world:
         return {}
     args = p.args
