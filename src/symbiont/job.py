@@ -19,11 +19,17 @@ from __future__ import annotations
 
 import re
 import tomllib
-from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from symbiont.errors import ConditionSyntaxError, JobFileError
+from symbiont.errors import (
+    ConditionSyntaxError,
+    DifficultiesSyntaxError,
+    InputError,
+    JobFileError,
+    RuleSyntaxError,
+    TypesSyntaxError,
+)
 from symbiont.language.lexer import Source
 from symbiont.language.parser import (
     parse_difficulties,
@@ -54,6 +60,10 @@ class JobInputs:
     groupings: tuple[Grouping, ...] = ()
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
+    goal_verbatim: bool = True
+    """Whether the goal text is written as is at ``goal_place``, so that a place in it is a
+    place in that file; if not (TOML escapes, a multi-line string), errors in the goal are
+    reported at ``goal_place`` itself."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,25 +85,26 @@ def read_job_file(path: Path) -> JobInputs:
         data = tomllib.loads(source.text)
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"\(at line (\d+), column (\d+)\)$", str(e))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else (1, 1)
+        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
         msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(e))
         raise JobFileError(source.name, line, col, f"expected valid TOML: {msg}") from None
-
-    def place(key: str) -> tuple[int, int]:
-        m = re.search(rf"^[ \t]*{re.escape(key)}[ \t]*=[ \t]*", source.text, re.MULTILINE)
-        return source.place(m.end()) if m else (1, 1)
+    keys = _KeyPlaces(source)
 
     def fail(key: str, message: str) -> JobFileError:
-        return JobFileError(source.name, *place(key), message)
+        return keys.error(key, message)
 
     for key in data:
         if key not in _KEYS:
-            raise fail(key, f"expected one of {', '.join(sorted(_KEYS))}, found the key {key!r}")
+            raise keys.error(
+                key,
+                f"expected one of {', '.join(sorted(_KEYS))}, found the key {key!r}",
+                at_value=False,
+            )
 
     def text(key: str) -> str | None:
         value = data.get(key)
         if value is not None and not isinstance(value, str):
-            raise fail(key, f"expected a string for {key!r}, found {type(value).__name__}")
+            raise fail(key, f"expected a string for {key!r}, found {_toml_kind(value)}")
         return value
 
     def file(key: str) -> Path | None:
@@ -108,58 +119,148 @@ def read_job_file(path: Path) -> JobInputs:
     for required in ("rules", "state"):
         if required not in data:
             raise JobFileError(source.name, 1, 1, f"expected a {required!r} key, found none")
-    if ("goal" in data) == ("goal_file" in data):
-        raise JobFileError(
-            source.name, 1, 1, "expected exactly one of 'goal' and 'goal_file'"
+    if "goal" in data and "goal_file" in data:
+        raise keys.error(
+            "goal_file", "expected exactly one of 'goal' and 'goal_file', found both", False
         )
-    line, col = place("goal")
+    if "goal" not in data and "goal_file" not in data:
+        raise JobFileError(
+            source.name, 1, 1, "expected exactly one of 'goal' and 'goal_file', found neither"
+        )
+    goal = text("goal")
+    line, col = keys.place("goal")
+    verbatim = False
+    if goal is not None:
+        # The goal's own places map into job.toml only if it is written there as is.
+        at = keys.offset("goal")
+        raw = source.text[at : at + len(goal) + 2] if at is not None else ""
+        verbatim = raw[:1] in ("'", '"') and raw == raw[0] + goal + raw[0]
     return JobInputs(
         name=text("name") or "",
         rules=file("rules"),
         state=file("state"),
-        goal=text("goal"),
+        goal=goal,
         goal_file=file("goal_file"),
         types=file("types"),
         difficulties=file("difficulties"),
-        groupings=_groupings(data.get("task_tree", {}), fail),
-        goal_place=(source.name, line, col + 1),
+        groupings=_groupings(data.get("task_tree", {}), keys),
+        goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
+        goal_verbatim=verbatim,
     )
 
 
-def _groupings(table: object, fail: Callable[[str, str], JobFileError]) -> tuple[Grouping, ...]:
+class _KeyPlaces:
+    """Where keys and their values are written in ``job.toml``, for error messages.
+
+    A key is found by its first ``key =`` line at or after ``start``, or else its first
+    ``[... key]`` table header; one that cannot be found (a dotted or quoted key, an inline
+    table) is placed at ``start``.
+    """
+
+    def __init__(self, source: Source) -> None:
+        self.source = source
+
+    def _match(self, key: str, start: int = 0) -> re.Match[str] | None:
+        k = re.escape(key)
+        assignment = re.compile(rf"^[ \t]*({k})[ \t]*=[ \t]*", re.MULTILINE)
+        header = re.compile(rf"^[ \t]*\[\[?[^\]\n]*?\b({k})[ \t]*\]\]?[ \t]*", re.MULTILINE)
+        return assignment.search(self.source.text, start) or header.search(self.source.text, start)
+
+    def offset(self, key: str, start: int = 0) -> int | None:
+        """Offset of the value of ``key``."""
+        m = self._match(key, start)
+        return m.end() if m else None
+
+    def place(self, key: str, start: int = 0, at_value: bool = True) -> tuple[int, int]:
+        m = self._match(key, start)
+        if m is None:
+            return (1, 1) if start == 0 else self.source.place(start)
+        return self.source.place(m.end() if at_value else m.start(1))
+
+    def error(self, key: str, message: str, at_value: bool = True, start: int = 0) -> JobFileError:
+        return JobFileError(self.source.name, *self.place(key, start, at_value), message)
+
+
+_GROUP_HEADER = re.compile(r"^[ \t]*\[\[[ \t]*task_tree[ \t]*\.[ \t]*groups[ \t]*\]\]", re.M)
+
+
+def _toml_kind(value: object) -> str:
+    """How an error message names the TOML type of ``value``."""
+    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
+    kinds |= {list: "an array", dict: "a table"}
+    return kinds.get(type(value), "a date or time")
+
+
+def _groupings(table: object, keys: _KeyPlaces) -> tuple[Grouping, ...]:
     if not isinstance(table, dict):
-        raise fail("task_tree", "expected a [task_tree] table")
+        raise keys.error("task_tree", f"expected a [task_tree] table, found {_toml_kind(table)}")
+    for key in table:
+        if key != "groups":
+            raise keys.error(key, f"expected 'groups' in [task_tree], found the key {key!r}", False)
     groups = table.get("groups", [])
     if not isinstance(groups, list):
-        raise fail("groups", "expected [[task_tree.groups]] tables")
+        raise keys.error(
+            "groups", f"expected [[task_tree.groups]] tables, found {_toml_kind(groups)}"
+        )
+    headers = [m.start() for m in _GROUP_HEADER.finditer(keys.source.text)]
+    if len(headers) != len(groups):  # written inline: place every problem at 'groups ='
+        headers = [keys.offset("groups") or 0] * len(groups)
     out = []
-    for g in groups:
-        actions = g.get("actions") if isinstance(g, dict) else None
+    for g, at in zip(groups, headers, strict=True):
+        if not isinstance(g, dict):
+            raise keys.error("groups", f"expected a table for each group, found {_toml_kind(g)}")
+        for key in g:
+            if key != "actions":
+                raise keys.error(
+                    key, f"expected 'actions' in a group, found the key {key!r}", False, at
+                )
+        actions = g.get("actions")
         if not (isinstance(actions, list) and actions and all(isinstance(a, str) for a in actions)):
-            raise fail("actions", "expected actions = [\"Name\", ...] in each group")
+            found = "none" if actions is None else repr(actions)
+            raise keys.error(
+                "actions",
+                f'expected actions = ["Name", ...] in each group, found {found}',
+                start=at,
+            )
         out.append(Grouping(tuple(actions)))
     return tuple(out)
 
 
 def load_job(inputs: JobInputs) -> Job:
-    """Parse every input of a job; the first malformed one raises its ``InputError``."""
+    """Parse every input of a job; the first malformed one raises its ``InputError``.
+
+    A file that is missing or unreadable is a ``JobFileError``; one whose text is not
+    UTF-8 is the syntax error of the input it was to be.
+    """
     if inputs.rules is None or inputs.state is None:
         missing = "rules" if inputs.rules is None else "state"
         raise JobFileError(f"--{missing}", 1, 1, f"expected a {missing} file, found none")
-    types = parse_types(Source.read(inputs.types)) if inputs.types else ObjectTypes()
+
+    def read(path: Path, error: type[InputError]) -> Source:
+        return Source.read(path, error, unreadable=JobFileError)
+
+    types = parse_types(read(inputs.types, TypesSyntaxError)) if inputs.types else None
     difficulties = (
-        parse_difficulties(Source.read(inputs.difficulties)) if inputs.difficulties else ()
+        parse_difficulties(read(inputs.difficulties, DifficultiesSyntaxError))
+        if inputs.difficulties
+        else ()
     )
-    rules = parse_rules(Source.read(inputs.rules), types)
-    state = parse_state(Source.read(inputs.state, ConditionSyntaxError))
+    rules = parse_rules(read(inputs.rules, RuleSyntaxError), types)
+    state = parse_state(read(inputs.state, ConditionSyntaxError))
     if inputs.goal_file is not None:
-        goal_source = Source.read(inputs.goal_file, ConditionSyntaxError)
-    elif inputs.goal is not None:
-        goal_source = _goal_source(inputs.goal, inputs.goal_place)
-    else:
+        goal = parse_goal(read(inputs.goal_file, ConditionSyntaxError), types)
+    elif inputs.goal is None:
         raise JobFileError("--goal", 1, 1, "expected a goal condition, found none")
-    goal = parse_goal(goal_source, types)
-    problem = PlanningProblem(rules, state, goal, types, frozenset(difficulties))
+    elif inputs.goal_verbatim:
+        goal = parse_goal(_goal_source(inputs.goal, inputs.goal_place), types)
+    else:
+        try:
+            goal = parse_goal(Source("goal", inputs.goal), types)
+        except ConditionSyntaxError as e:
+            name, line, col = inputs.goal_place
+            where = f"{e.line}:{e.col} of the goal text"
+            raise ConditionSyntaxError(name, line, col, f"{e.message} (at {where})") from None
+    problem = PlanningProblem(rules, state, goal, types or ObjectTypes(), frozenset(difficulties))
     return Job(inputs.name or str(goal), problem, inputs.groupings, inputs)
 
 
@@ -175,6 +276,7 @@ def override(inputs: JobInputs, **changes: object) -> JobInputs:
     if "goal" in given:
         given.setdefault("goal_file", None)
         given["goal_place"] = ("--goal", 1, 1)
+        given["goal_verbatim"] = True
     if "goal_file" in given and given["goal_file"] is not None:
         given["goal"] = None
     return replace(inputs, **given)  # type: ignore[arg-type]

@@ -18,12 +18,12 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from symbiont.errors import SymbiontError
+from symbiont.interface import render
 from symbiont.job import Job, JobInputs, load_job, override, read_job_file
 from symbiont.language.lint import lint_rules
 from symbiont.planning.emt import build_emt
 from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import build_task_tree
-from symbiont.interface import render
 
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -80,14 +80,30 @@ def _write(text: str, output: Path | None) -> None:
     if output is None:
         sys.stdout.write(text)
         return
-    fd, tmp = tempfile.mkstemp(dir=output.parent or Path("."), prefix=f".{output.name}.")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=output.parent, prefix=f".{output.name}.")
+    except OSError as e:  # name the output, not the temporary file beside it
+        raise OSError(e.errno, e.strerror, str(output)) from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
+        os.chmod(tmp, _mode_for(output))
         os.replace(tmp, output)
-    except BaseException:
+    except BaseException as e:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise OSError(e.errno, e.strerror, str(output)) from None
         raise
+
+
+def _mode_for(output: Path) -> int:
+    """The mode ``output`` has, or that a new file gets (mkstemp's own is 0o600)."""
+    try:
+        return output.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
 
 
 def _plan(args: argparse.Namespace) -> int:

@@ -10,21 +10,20 @@ from __future__ import annotations
 import bisect
 import enum
 import re
+import unicodedata
 from dataclasses import dataclass
 from pathlib import Path
 
 from symbiont.errors import InputError
 
-
-"""2.2.1's alphachar: printable ASCII except space, comma, '#', '(', ')' and '*'."""
-
 _TOKEN = re.compile(r"[(),]|[^ \t\r\n\f\v(),]+")
 _FORBIDDEN = re.compile(r"[^!-~]|[,#()*]")
+"""What 2.2.1's alphachar is not: printable ASCII except space, comma, '#', '(', ')', '*'."""
 
 
 class TokenKind(enum.Enum):
     WORD = "word"
-    """An identifier, keyword or parameter: a run of characters other than whitespace and ``(),``."""
+    """An identifier, keyword or parameter: a run of anything but whitespace and ``(),``."""
     LPAREN = "("
     RPAREN = ")"
     COMMA = ","
@@ -56,22 +55,41 @@ class Source:
         self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
 
     @classmethod
-    def read(cls, path: Path | str, error: type[InputError] = InputError) -> Source:
-        """Read a text file; a binary or unreadable file is an ``error`` with its place."""
+    def read(
+        cls,
+        path: Path | str,
+        error: type[InputError] = InputError,
+        unreadable: type[InputError] | None = None,
+    ) -> Source:
+        """Read a UTF-8 text file, an ``error`` with its place if it is not one.
+
+        A missing or unreadable file is an ``unreadable`` error (by default ``error`` too).
+        """
         path = Path(path)
         name = str(path)
+        missing = unreadable or error
         try:
             data = path.read_bytes()
         except FileNotFoundError:
-            raise error(name, 1, 1, "expected a file, found none at this path") from None
+            raise missing(name, 1, 1, "expected a file, found none at this path") from None
         except IsADirectoryError:
-            raise error(name, 1, 1, "expected a file, found a directory") from None
+            raise missing(name, 1, 1, "expected a file, found a directory") from None
         except OSError as e:
-            raise error(name, 1, 1, f"cannot read the file: {e.strerror}") from None
+            reason = (e.strerror or str(e)).lower()
+            raise missing(name, 1, 1, f"expected a readable file, found {reason}") from None
         return cls.decode(name, data, error)
 
     @classmethod
     def decode(cls, name: str, data: bytes, error: type[InputError] = InputError) -> Source:
+        """The text of ``data``: UTF-8, a leading byte-order mark dropped.
+
+        A NUL byte marks binary data; any other byte that is not UTF-8 marks text in
+        another encoding. Either is an ``error`` at its place (columns count characters).
+        """
+        if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+            raise error(name, 1, 1, "expected UTF-8 text, found UTF-16 (a byte-order mark)")
+        if data.startswith(b"\xef\xbb\xbf"):
+            data = data[3:]
         nul = data.find(b"\x00")
         try:
             text = data.decode("utf-8")
@@ -81,11 +99,11 @@ class Source:
             if nul < 0:
                 return cls(name, text)
             bad = nul
+        line_start = data.rfind(b"\n", 0, bad) + 1
         line = data.count(b"\n", 0, bad) + 1
-        col = bad - (data.rfind(b"\n", 0, bad) + 1) + 1
-        raise error(
-            name, line, col, f"expected a text file, found binary data (byte 0x{data[bad]:02x})"
-        )
+        col = len(data[line_start:bad].decode("utf-8")) + 1
+        found = "binary data" if nul >= 0 else "a byte that is not UTF-8"
+        raise error(name, line, col, f"expected UTF-8 text, found {found} (byte 0x{data[bad]:02x})")
 
     def place(self, offset: int) -> tuple[int, int]:
         """1-based line and column of a character offset."""
@@ -115,7 +133,18 @@ def forbidden_char(text: str, start: int = 0) -> int:
     return -1 if m is None else m.start()
 
 
+def forbidden_reason(ch: str, in_parameter: bool = False) -> str:
+    """Why ``ch``, found by ``forbidden_char``, cannot be there: the hint of an error message."""
+    if not "!" <= ch <= "~":
+        return "identifiers are printable ASCII"
+    if in_parameter and ch in "*#":
+        return "'*' and '#' may only begin a parameter"
+    return "identifiers exclude space, ',', '#', '(', ')', '*'"
+
+
 def describe_char(ch: str) -> str:
+    """How an error message names a character: ``'*'``, or ``U+00A0 (no-break space)``."""
     if ch.isprintable() and ch != " ":
         return repr(ch)
-    return f"U+{ord(ch):04X}"
+    name = unicodedata.name(ch, "")
+    return f"U+{ord(ch):04X}" + (f" ({name.lower()})" if name else "")

@@ -28,7 +28,14 @@ from symbiont.errors import (
     RuleSyntaxError,
     TypesSyntaxError,
 )
-from symbiont.language.lexer import Source, Token, TokenKind, describe_char, forbidden_char
+from symbiont.language.lexer import (
+    Source,
+    Token,
+    TokenKind,
+    describe_char,
+    forbidden_char,
+    forbidden_reason,
+)
 from symbiont.language.terms import (
     Condition,
     ObjectTypes,
@@ -92,7 +99,7 @@ class _Reader:
             raise self.fail(
                 tok.offset + bad,
                 f"expected {what}, found the character {describe_char(text[bad])}"
-                f" in {text!r} (identifiers exclude space, ',', '#', '(', ')', '*')",
+                f" in {text!r} ({forbidden_reason(text[bad])})",
             )
         return text
 
@@ -108,7 +115,7 @@ class _Reader:
             raise self.fail(
                 tok.offset + bad,
                 f"expected a parameter, found the character {describe_char(text[bad])}"
-                f" in {text!r} ('*' and '#' may only begin a parameter)",
+                f" in {text!r} ({forbidden_reason(text[bad], in_parameter=True)})",
             )
         return _RawParam(text, tok.offset)
 
@@ -125,6 +132,10 @@ class _Reader:
                 p = self.peek
                 if p.kind is not TokenKind.WORD:
                     raise self.expected(f"a parameter of {name}")
+                if p.text in KEYWORDS:  # 'B( END': not a parameter but an unclosed '('
+                    raise self.fail(
+                        p.offset, f"expected a parameter of {name}, found the keyword {p.text!r}"
+                    )
                 self.advance()
                 params.append(self.parameter(p))
                 sep = self.advance()
@@ -196,11 +207,12 @@ class _ParamBuilder:
         if text[0] == "#":
             ident = text[1:]
             if self.types is None or not self.types:
+                why = "none was given" if self.types is None else "it names no types"
                 raise self.source.error(
                     self.error,
                     raw.offset,
                     f"expected a constant or '*' variable, found {text!r}: '#' parameters"
-                    " need an object types input (2.2.4), and none was given",
+                    f" need an object types input (2.2.4), and {why}",
                 )
             typ = next((t for t in self.type_names if ident.startswith(t)), None)
             if typ is None:
@@ -322,7 +334,7 @@ def parse_types(source: Source) -> ObjectTypes:
                         TypesSyntaxError,
                         at,
                         f"expected an identifier, found the character {describe_char(w[bad])}"
-                        f" in {w!r}",
+                        f" in {w!r} ({forbidden_reason(w[bad])})",
                     )
             pairs.append((words[0], words[1]))
         offset += len(line_text)
@@ -335,6 +347,8 @@ def parse_difficulties(source: Source) -> tuple[str, ...]:
     out: dict[str, None] = {}
     while r.peek.kind is not TokenKind.EOF:
         tok = r.advance()
+        if tok.kind is TokenKind.LPAREN:
+            raise r.expected("the name of a difficult condition (no parameters)", tok)
         if tok.kind is not TokenKind.WORD:
             raise r.expected("the name of a difficult condition", tok)
         out.setdefault(r.identifier(tok, "the name of a difficult condition"))
