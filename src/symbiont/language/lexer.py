@@ -11,8 +11,8 @@ import bisect
 import enum
 import re
 import unicodedata
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from symbiont.errors import InputError
 
@@ -30,8 +30,7 @@ class TokenKind(enum.Enum):
     EOF = "end of file"
 
 
-@dataclass(frozen=True, slots=True)
-class Token:
+class Token(NamedTuple):  # immutable like the dataclasses, and cheaper to make by the hundred
     kind: TokenKind
     text: str
     offset: int

@@ -220,8 +220,7 @@ class _ParamBuilder:
                 raise self.source.error(
                     self.error,
                     raw.offset,
-                    f"expected a known object type after '#', found {ident!r}"
-                    f" (types: {known})",
+                    f"expected a known object type after '#', found {ident!r} (types: {known})",
                 )
             return VarRef(Variable(typ, typ, 0, typ), ident[len(typ) :]), typ
         return text, ""

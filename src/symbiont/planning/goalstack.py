@@ -45,21 +45,18 @@ from symbiont.planning.world import WorldModel, satisfy
 
 @dataclass(slots=True, eq=False)
 class _Entry:
-    """A goal on the stack: a condition, the operator it is a precondition of, if any."""
+    """A goal on the stack: a condition, the operator it is a precondition of, if any.
+
+    ``parent`` is the goal that operator was chosen for; following parents gives the goal's
+    ancestors. Nothing points back down, so finished entries are freed at once.
+    """
 
     condition: Condition
-    owner: _Use | None
+    owner: OperatorUse | None
+    parent: _Entry | None
     last: bool
-    chosen: _Use | None = None
+    chosen: OperatorUse | None = None
     """The operator chosen to achieve this goal, once the goal has been expanded."""
-
-
-@dataclass(slots=True, eq=False)
-class _Use:
-    """An operator chosen for a goal on the stack."""
-
-    use: OperatorUse
-    goal: _Entry
 
 
 def _pattern_key(c: Condition) -> str:
@@ -87,7 +84,7 @@ class _Run:
         self.bindings: dict[Variable, Param] = {}
         self.steps: list[PlanStep] = []
         self.scopes = itertools.count(1)
-        self.variables: dict[Operator, tuple[Variable, ...]] = {}
+        self.variables: dict[int, tuple[Variable, ...]] = {}
         own = {
             v: VarRef(Variable(v.name, v.type, -1, v.spelling)) for v in problem.goal.variables()
         }
@@ -105,8 +102,8 @@ class _Run:
     def show(self, c: Condition) -> str:
         return str(resolve_condition(c, self.bindings))
 
-    def header(self, chosen: _Use) -> str:
-        return self.show(chosen.use.header)
+    def header(self, use: OperatorUse) -> str:
+        return self.show(use.header)
 
     def holds(self, c: Condition) -> bool:
         if c in self.world:
@@ -117,10 +114,10 @@ class _Run:
         self.bindings.update(extra)
         return True
 
-    def apply(self, use: _Use) -> str | None:
+    def apply(self, use: OperatorUse) -> str | None:
         """Apply an operator to the world model and the plan; a reason if it cannot be."""
         try:
-            step, chosen = instantiate(use.use, self.bindings, self.problem.types)
+            step, chosen = instantiate(use, self.bindings, self.problem.types)
         except UninstantiableError as e:
             return f"cannot apply {e.operator}: {e}"
         self.bindings.update(chosen)
@@ -129,7 +126,7 @@ class _Run:
         return None
 
     def run(self) -> PlanResult:
-        stack = [_Entry(self.goal, None, True)]
+        stack = [_Entry(self.goal, None, None, True)]
         limits = self.limits
         iterations = 0
         while stack:
@@ -144,7 +141,7 @@ class _Run:
             if self.holds(entry.condition):  # B.1
                 owner = entry.owner
                 if owner is not None and entry.last:  # B.1.a
-                    for p in owner.use.preconditions:
+                    for p in owner.preconditions:
                         if not self.holds(p):  # B.1.a.1.b: 2.3.4
                             return self.stop(
                                 PlanStatus.NEEDS_BACKTRACKING,
@@ -208,8 +205,8 @@ class _Run:
                 )
             )
             self.bindings.update(best.bindings)  # B.2.d
-            chosen = entry.chosen = _Use(best.use, entry)
-            preconditions = best.use.preconditions
+            chosen = entry.chosen = best.use
+            preconditions = chosen.preconditions
             if not preconditions:  # applied at once (seed README, item 9)
                 failure = self.apply(chosen)
                 if failure:
@@ -219,7 +216,7 @@ class _Run:
             bindings = self.bindings
             for i in range(last, -1, -1):
                 pre = resolve_condition(preconditions[i], bindings)
-                stack.append(_Entry(pre, chosen, i == last))
+                stack.append(_Entry(pre, chosen, entry, i == last))
         return self.result(PlanStatus.SOLVED, iterations=iterations)
 
     def candidates(self, goal: Condition) -> list[Candidate]:
@@ -231,22 +228,22 @@ class _Run:
         variables are renamed to a fresh scope for this use.
         """
         out: list[Candidate] = []
-        seen: set[Operator] = set()
+        seen: set[int] = set()
         resolved = resolve_condition(goal, self.bindings)
         for operator, add in self.problem.rules.by_added_name.get(goal.name, ()):
-            if operator in seen or len(add.args) != len(goal.args):
+            if operator.index in seen or len(add.args) != len(goal.args):
                 continue
             extra = self.unifier.unify(resolved, add, self.bindings)
             if extra is None:
                 continue
-            seen.add(operator)
+            seen.add(operator.index)
             out.append(self.candidate(operator, extra))
         return out
 
     def candidate(self, operator: Operator, extra: dict[Variable, Param]) -> Candidate:
-        variables = self.variables.get(operator)
+        variables = self.variables.get(operator.index)
         if variables is None:
-            variables = self.variables[operator] = operator.variables()
+            variables = self.variables[operator.index] = operator.variables()
         if all(type(extra.get(v)) is str for v in variables):  # the goal instantiates it all
             return Candidate(use_of(operator, extra), {})
         fresh: dict[Variable, Param] = {}
@@ -272,14 +269,14 @@ class _Run:
         """The chain of ancestors if ``entry``'s goal is one of them, else ''."""
         goal = resolve_condition(entry.condition, self.bindings)
         chain = [entry]
-        e = entry.owner.goal if entry.owner else None
+        e = entry.parent
         while e is not None:
             chain.append(e)
             c = e.condition
             if c.name == goal.name and len(c.args) == len(goal.args):
                 if _pattern_key(resolve_condition(c, self.bindings)) == _pattern_key(goal):
                     return " <- ".join(self.show(x.condition) for x in chain)
-            e = e.owner.goal if e.owner else None
+            e = e.parent
         return ""
 
 

@@ -117,3 +117,18 @@ def satisfy(
         if found is not None:
             return found
     return None
+
+
+def matches(
+    world: WorldModel, pattern: Condition, unifier: Unifier, bindings: Bindings
+) -> Iterator[dict[Variable, Param]]:
+    """Every set of new bindings under which ``pattern`` is a condition of ``world``."""
+    p = resolve_condition(pattern, bindings)
+    if all(type(a) is str for a in p.args):
+        if p in world:
+            yield {}
+        return
+    for atom in list(world.candidates(p.name, p.args)):
+        found = unifier.match_ground(p, atom, bindings)
+        if found is not None:
+            yield found

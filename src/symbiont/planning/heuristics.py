@@ -1,0 +1,221 @@
+"""Delete-relaxation heuristics over a ground task: h_add, h_max, h_FF and LM-cut.
+
+* ``h_add`` and ``h_max`` (Bonet & Geffner): the cost of an atom is that of its cheapest
+  achiever plus the sum (h_add) or the maximum (h_max) of its preconditions' costs.
+* ``h_FF`` (Hoffmann & Nebel): the cost of a relaxed plan extracted from h_add's best
+  supporters; its actions applicable in the state are the *preferred operators*.
+* ``LM-cut`` (Helmert & Domshlak): repeated cuts of the h_max justification graph; admissible,
+  and the usual choice for optimal planning.
+
+h_max and LM-cut are admissible (never above the true cost); A* with them finds optimal plans.
+All work in time linear in the size of the task per evaluation (LM-cut per cut).
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from symbiont.planning.grounding import GroundTask
+
+INF = float("inf")
+
+
+@dataclass(frozen=True, slots=True)
+class Estimate:
+    """A heuristic value and, for h_FF, the preferred operators of the state."""
+
+    value: float
+    preferred: tuple[int, ...] = ()
+
+
+class RelaxedTask:
+    """The ground task arranged for relaxed exploration."""
+
+    def __init__(self, task: GroundTask) -> None:
+        self.task = task
+        self.n_atoms = len(task.atoms)
+        actions = task.actions
+        self.pre = [a.pre for a in actions]
+        self.add = [a.add for a in actions]
+        self.cost = [a.cost for a in actions]
+        self.pre_count = [len(a.pre) for a in actions]
+        self.pre_of: list[list[int]] = [[] for _ in range(self.n_atoms)]
+        for i, a in enumerate(actions):
+            for p in a.pre:
+                self.pre_of[p].append(i)
+        self.free = [i for i, a in enumerate(actions) if not a.pre]
+        self.goal = task.goal
+        self.goal_set = frozenset(task.goal)
+
+    def explore(
+        self, state: Iterable[int], combine_max: bool, stop_at_goal: bool = True
+    ) -> tuple[list[float], list[int]]:
+        """Atom costs (h_add, or h_max if ``combine_max``) and each atom's best supporter.
+
+        With ``stop_at_goal`` the exploration ends when the cheapest goal alternative is
+        settled; every atom a relaxed plan for it needs is settled by then.
+        """
+        n = self.n_atoms
+        cost = [INF] * n
+        supporter = [-1] * n
+        unsat = self.pre_count[:]
+        acc = [0.0] * len(unsat)
+        heap: list[tuple[float, int]] = []
+        for p in state:
+            cost[p] = 0.0
+            heap.append((0.0, p))
+        add, action_cost = self.add, self.cost
+        push, pop = heapq.heappush, heapq.heappop
+        for a in self.free:
+            c = action_cost[a]
+            for q in add[a]:
+                if c < cost[q]:
+                    cost[q] = c
+                    supporter[q] = a
+                    push(heap, (c, q))
+        heapq.heapify(heap)
+        goal = self.goal_set
+        pre_of = self.pre_of
+        while heap:
+            c, p = pop(heap)
+            if c > cost[p]:
+                continue
+            if stop_at_goal and p in goal:
+                break
+            for a in pre_of[p]:
+                if combine_max:
+                    if c > acc[a]:
+                        acc[a] = c
+                else:
+                    acc[a] += c
+                unsat[a] -= 1
+                if unsat[a] == 0:
+                    new = acc[a] + action_cost[a]
+                    for q in add[a]:
+                        if new < cost[q]:
+                            cost[q] = new
+                            supporter[q] = a
+                            push(heap, (new, q))
+        return cost, supporter
+
+    def goal_cost(self, cost: list[float]) -> tuple[float, int]:
+        best, atom = INF, -1
+        for g in self.goal:
+            if cost[g] < best:
+                best, atom = cost[g], g
+        return best, atom
+
+
+def h_add(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
+    cost, _ = relaxed.explore(state, combine_max=False)
+    return Estimate(relaxed.goal_cost(cost)[0])
+
+
+def h_max(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
+    cost, _ = relaxed.explore(state, combine_max=True)
+    return Estimate(relaxed.goal_cost(cost)[0])
+
+
+def h_ff(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
+    """The cost of a relaxed plan built from h_add's best supporters, and its applicable actions."""
+    cost, supporter = relaxed.explore(state, combine_max=False)
+    best, goal_atom = relaxed.goal_cost(cost)
+    if best == INF:
+        return Estimate(INF)
+    plan: dict[int, None] = {}
+    stack = [goal_atom]
+    seen = set(stack)
+    pre = relaxed.pre
+    while stack:
+        p = stack.pop()
+        if p in state:
+            continue
+        a = supporter[p]
+        if a in plan:
+            continue
+        plan[a] = None
+        for q in pre[a]:
+            if q not in seen:
+                seen.add(q)
+                stack.append(q)
+    value = sum(relaxed.cost[a] for a in plan)
+    preferred = tuple(a for a in plan if state.issuperset(pre[a]))
+    return Estimate(value, preferred)
+
+
+def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
+    """LM-cut: the sum of the costs of disjunctive action landmarks found by h_max cuts."""
+    costs = relaxed.cost[:]
+    total = 0.0
+    saved = relaxed.cost
+    try:
+        relaxed.cost = costs
+        while True:
+            hmax, _ = relaxed.explore(state, combine_max=True, stop_at_goal=False)
+            g, _ = relaxed.goal_cost(hmax)
+            if g == INF:
+                return Estimate(INF)
+            if g == 0:
+                return Estimate(total)
+            # precondition choice function: a precondition of maximal h_max
+            pcf = [max(p, key=hmax.__getitem__) if p else -1 for p in relaxed.pre]
+            cut = _cut(relaxed, state, pcf, _goal_zone(relaxed, hmax, pcf, costs))
+            if not cut:
+                return Estimate(total)
+            m = min(costs[a] for a in cut)
+            total += m
+            for a in cut:
+                costs[a] -= m
+    finally:
+        relaxed.cost = saved
+
+
+def _goal_zone(
+    relaxed: RelaxedTask, hmax: list[float], pcf: list[int], costs: list[float]
+) -> set[int]:
+    """Atoms from which a goal atom is reached by zero-cost justification-graph edges."""
+    zone = {a for a in relaxed.goal if hmax[a] < INF}
+    by_add: dict[int, list[int]] = {}
+    for a, adds in enumerate(relaxed.add):
+        if costs[a] == 0 and pcf_ok(pcf[a], hmax):
+            for q in adds:
+                by_add.setdefault(q, []).append(a)
+    stack = list(zone)
+    while stack:
+        q = stack.pop()
+        for a in by_add.get(q, ()):
+            src = pcf[a]
+            if src >= 0 and src not in zone:
+                zone.add(src)
+                stack.append(src)
+    return zone
+
+
+def _cut(relaxed: RelaxedTask, state: frozenset[int], pcf: list[int], zone: set[int]) -> set[int]:
+    """Actions entered from before the goal zone with an effect inside it."""
+    add = relaxed.add
+    reached = set(state)
+    stack = list(reached)
+    cut: set[int] = set()
+    acts = list(relaxed.free)
+    while True:
+        for a in acts:
+            for r in add[a]:
+                if r in zone:
+                    cut.add(a)
+                elif r not in reached:
+                    reached.add(r)
+                    stack.append(r)
+        if not stack:
+            return cut
+        q = stack.pop()
+        acts = [a for a in relaxed.pre_of[q] if pcf[a] == q]
+
+
+def pcf_ok(src: int, hmax: list[float]) -> bool:
+    return src < 0 or hmax[src] < INF
+
+
+HEURISTICS = {"hff": h_ff, "hadd": h_add, "hmax": h_max, "lmcut": h_lmcut}
