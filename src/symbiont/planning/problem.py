@@ -24,6 +24,12 @@ class PlanningProblem:
     goal: Condition
     types: ObjectTypes = field(default_factory=ObjectTypes)
     difficulties: frozenset[str] = frozenset()
+    durations: tuple[tuple[str, float], ...] = ()
+    """Expected duration of each action, by operator name: the cost an optimal plan minimises
+    (the report's "time (the plan quickest to execute)", 2.3). Without it every action costs 1."""
+
+    def cost_of(self) -> dict[str, float]:
+        return dict(self.durations)
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,8 +38,10 @@ class Limits:
 
     max_iterations: int = 1_000_000
     """Goal-stack cycles (or search expansions) before giving up."""
-    max_depth: int = 10_000
+    max_depth: int = 100_000
     """Deepest goal stack allowed."""
+    max_seconds: float | None = None
+    """Wall-clock time allowed, or no limit."""
 
 
 class PlanStatus(enum.Enum):

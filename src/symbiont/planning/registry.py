@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.problem import Planner
+from symbiont.planning.search import OptimalPlanner, SearchPlanner
 
 PLANNERS: dict[str, Planner] = {
     GoalStackPlanner.name: GoalStackPlanner(),
+    SearchPlanner.name: SearchPlanner(),
+    OptimalPlanner.name: OptimalPlanner(),
 }

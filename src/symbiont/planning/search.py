@@ -91,9 +91,9 @@ def _path(parents: dict[State, tuple[State | None, int]], s: State) -> list[int]
     return plan
 
 
-def _ground(problem: PlanningProblem, costs: dict[str, float] | None) -> GroundTask | str:
+def _ground(problem: PlanningProblem) -> GroundTask | str:
     try:
-        return ground(problem, costs=costs)
+        return ground(problem, costs=problem.cost_of())
     except GroundingError as e:
         return str(e)
 
@@ -103,13 +103,12 @@ class SearchPlanner:
 
     name = "search"
 
-    def __init__(self, boost: int = 1000, costs: dict[str, float] | None = None) -> None:
+    def __init__(self, boost: int = 1000) -> None:
         self.boost = boost
-        self.costs = costs
 
     def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
         limits = limits or Limits()
-        task = _ground(problem, self.costs)
+        task = _ground(problem)
         if isinstance(task, str):
             return PlanResult(PlanStatus.LIMIT, self.name, problem.goal, reason=task)
         relaxed = RelaxedTask(task)
@@ -179,13 +178,12 @@ class OptimalPlanner:
 
     name = "optimal"
 
-    def __init__(self, heuristic: Heuristic = h_lmcut, costs: dict[str, float] | None = None):
+    def __init__(self, heuristic: Heuristic = h_lmcut) -> None:
         self.heuristic = heuristic
-        self.costs = costs
 
     def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
         limits = limits or Limits()
-        task = _ground(problem, self.costs)
+        task = _ground(problem)
         if isinstance(task, str):
             return PlanResult(PlanStatus.LIMIT, self.name, problem.goal, reason=task)
         relaxed = RelaxedTask(task)
