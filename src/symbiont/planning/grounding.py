@@ -259,17 +259,27 @@ def _number(
     index = {a: i for i, a in enumerate(atoms)}
     tracked = WorldModel(atoms)
     actions: list[GroundAction] = []
+    deleted: dict[Condition, tuple[int, ...]] = {}
+
+    def deletes(d: Condition) -> tuple[int, ...]:
+        """The tracked atoms a DELETE condition removes, computed once per condition."""
+        hit = deleted.get(d)
+        if hit is None:
+            if Wildcard.ANY in d.args:
+                found = tracked.candidates(d.name, d.args)
+                hit = tuple(index[c] for c in found if matches_pattern(d, c))
+            else:
+                hit = (index[d],) if d in index else ()
+            deleted[d] = hit
+        return hit
+
     for s in steps:
         add = tuple(index[a] for a in s.add_list if a in index)
-        delete = tuple(
-            dict.fromkeys(
-                index[c]
-                for d in s.delete_list
-                for c in (tracked.candidates(d.name, d.args) if Wildcard.ANY in d.args else (d,))
-                if c in index and matches_pattern(d, c)
-            )
-        )
-        delete = tuple(d for d in delete if d not in add)
+        parts = [deletes(d) for d in s.delete_list]
+        parts = [p for p in parts if p]
+        # one shared tuple when a single condition deletes (Move_Arm's At(Hand,-)): the
+        # task stays linear in size; deleting then adding (2.3.2) keeps what is also added
+        delete = parts[0] if len(parts) == 1 else tuple(dict.fromkeys(i for p in parts for i in p))
         choices = [
             [index[w] for w in witnesses[p]] if Wildcard.ANY in p.args else [index[p]]
             for p in s.preconditions

@@ -14,10 +14,10 @@ All work in time linear in the size of the task per evaluation (LM-cut per cut).
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from symbiont.planning.grounding import GroundTask
+from symbiont.planning.grounding import GroundAction, GroundTask
 
 INF = float("inf")
 
@@ -30,24 +30,44 @@ class Estimate:
     preferred: tuple[int, ...] = ()
 
 
-class RelaxedTask:
-    """The ground task arranged for relaxed exploration."""
+Goal = tuple[frozenset[int], ...]
+"""A goal in disjunctive normal form: it holds when every atom of some alternative does."""
 
-    def __init__(self, task: GroundTask) -> None:
-        self.task = task
-        self.n_atoms = len(task.atoms)
-        actions = task.actions
-        self.pre = [a.pre for a in actions]
-        self.add = [a.add for a in actions]
-        self.cost = [a.cost for a in actions]
-        self.pre_count = [len(a.pre) for a in actions]
+
+class RelaxedTask:
+    """Actions over numbered atoms, arranged for relaxed exploration toward one goal.
+
+    The goal becomes an artificial atom (number ``n_atoms - 1``) added by one zero-cost
+    artificial action per alternative, so every heuristic aims at a single atom. Actions are
+    numbered as given; the artificial ones come after them (``n_real`` and up).
+    """
+
+    def __init__(self, n_atoms: int, actions: Sequence[GroundAction], goal: Goal) -> None:
+        self.actions = actions
+        self.n_real = len(actions)
+        self.n_atoms = n_atoms + 1
+        target = n_atoms
+        self.pre: list[tuple[int, ...]] = [a.pre for a in actions]
+        self.add: list[tuple[int, ...]] = [a.add for a in actions]
+        self.cost: list[float] = [a.cost for a in actions]
+        for alternative in goal:
+            self.pre.append(tuple(sorted(alternative)))
+            self.add.append((target,))
+            self.cost.append(0.0)
+        self.pre_count = [len(p) for p in self.pre]
         self.pre_of: list[list[int]] = [[] for _ in range(self.n_atoms)]
-        for i, a in enumerate(actions):
-            for p in a.pre:
+        for i, pre in enumerate(self.pre):
+            for p in pre:
                 self.pre_of[p].append(i)
-        self.free = [i for i, a in enumerate(actions) if not a.pre]
-        self.goal = task.goal
-        self.goal_set = frozenset(task.goal)
+        self.free = [i for i, p in enumerate(self.pre) if not p]
+        self.pre_atoms = [p for p, users in enumerate(self.pre_of) if users]
+        self.goal = (target,)
+        self.goal_set = frozenset(self.goal)
+
+    @classmethod
+    def of(cls, task: GroundTask) -> RelaxedTask:
+        """The whole task, toward its own goal."""
+        return cls(len(task.atoms), task.actions, tuple(frozenset((g,)) for g in task.goal))
 
     def explore(
         self, state: Iterable[int], combine_max: bool, stop_at_goal: bool = True
@@ -62,8 +82,14 @@ class RelaxedTask:
         supporter = [-1] * n
         unsat = self.pre_count[:]
         acc = [0.0] * len(unsat)
+        pre_atoms = self.pre_atoms
+        if not isinstance(state, (set, frozenset)) or len(pre_atoms) > len(state):
+            zero = [p for p in state if pre_of_any(self.pre_of, p)]
+        else:
+            zero = [p for p in pre_atoms if p in state]
+        # only atoms some action needs matter; those true now cost nothing
         heap: list[tuple[float, int]] = []
-        for p in state:
+        for p in zero:
             cost[p] = 0.0
             heap.append((0.0, p))
         add, action_cost = self.add, self.cost
@@ -74,7 +100,7 @@ class RelaxedTask:
                 if c < cost[q]:
                     cost[q] = c
                     supporter[q] = a
-                    push(heap, (c, q))
+                    heap.append((c, q))
         heapq.heapify(heap)
         goal = self.goal_set
         pre_of = self.pre_of
@@ -141,7 +167,8 @@ def h_ff(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
                 seen.add(q)
                 stack.append(q)
     value = sum(relaxed.cost[a] for a in plan)
-    preferred = tuple(a for a in plan if state.issuperset(pre[a]))
+    n_real = relaxed.n_real
+    preferred = tuple(a for a in plan if a < n_real and state.issuperset(pre[a]))
     return Estimate(value, preferred)
 
 
@@ -197,7 +224,7 @@ def _cut(relaxed: RelaxedTask, state: frozenset[int], pcf: list[int], zone: set[
     """Actions entered from before the goal zone with an effect inside it."""
     add = relaxed.add
     reached = set(state)
-    stack = list(reached)
+    stack = [p for p in relaxed.pre_atoms if p in reached]
     cut: set[int] = set()
     acts = list(relaxed.free)
     while True:
@@ -212,6 +239,10 @@ def _cut(relaxed: RelaxedTask, state: frozenset[int], pcf: list[int], zone: set[
             return cut
         q = stack.pop()
         acts = [a for a in relaxed.pre_of[q] if pcf[a] == q]
+
+
+def pre_of_any(pre_of: list[list[int]], p: int) -> bool:
+    return bool(pre_of[p])
 
 
 def pcf_ok(src: int, hmax: list[float]) -> bool:

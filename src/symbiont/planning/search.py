@@ -1,26 +1,40 @@
 """Complete forward search over the goal-directed ground task.
 
-* ``search`` (satisficing): lazy greedy best-first search with h_FF and preferred operators, in
-  the manner of Fast Downward's ``lazy_greedy([ff], preferred=[ff])``: a state is evaluated when
-  it is expanded, its successors wait in two queues under its value (the preferred operators'
-  queue and the rest), the queues alternate, and the preferred one is boosted after progress.
-* ``optimal``: A* with LM-cut (admissible), so the plan has least total cost: the fewest
-  operators by default, least total expected time when the job gives action durations.
+``search`` (satisficing) plans the way the report's goal stack decomposes a job, but searches
+where the goal stack commits:
 
-Both search the ground task of ``grounding.ground``, recognise repeated states, and stop at
-``Limits.max_iterations`` expansions with a reason. Plans are returned as ``PlanStep``s, so the
-EMT and the task tree are built as for the goal-stack planner.
+1. **Goal agenda.** When one action achieves the goal (Cranfield's ``Complete_Assembly``), its
+   preconditions are the agenda, taken in their written order, as the goal stack takes them.
+2. **Focused stages.** Each stage reaches the next agenda condition while keeping the earlier
+   ones. It searches only the *focus*: the actions found by walking back from the stage's false
+   goal conditions through their cheapest achievers under h_add from the current state (the
+   best supporters of a relaxed plan). In Cranfield that is the seven actions that move one
+   part, not the thousands that could move any part. A stage that fails in its focus widens it,
+   and finally searches the whole task.
+3. **Greedy best-first search** within a stage: lazy GBFS with h_FF and preferred operators, as
+   Fast Downward's ``lazy_greedy([ff], preferred=[ff])`` -- a state is evaluated when expanded,
+   its successors wait under its value in two queues (preferred operators and the rest), the
+   queues alternate and the preferred one is boosted after progress.
+4. **Completeness.** If the staged plan runs into a dead end, GBFS over the whole task from the
+   initial state decides; it recognises repeated states and so finds a plan whenever one exists.
+
+``optimal``: A* with LM-cut over the whole task; the plan has least total cost (the fewest
+operators, or least total expected time when the job gives durations).
+
+Both stop at ``Limits.max_iterations`` expansions or ``Limits.max_seconds`` with a reason. Plans
+are ``PlanStep``s, so the EMT and the task tree are built as for the goal-stack planner.
 """
 
 from __future__ import annotations
 
 import heapq
 import itertools
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
 
-from symbiont.planning.grounding import GroundingError, GroundTask, ground
-from symbiont.planning.heuristics import INF, Estimate, RelaxedTask, h_ff, h_lmcut
+from symbiont.planning.grounding import GroundAction, GroundingError, GroundTask, ground
+from symbiont.planning.heuristics import INF, Estimate, Goal, RelaxedTask, h_ff, h_lmcut
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
 
 State = frozenset[int]
@@ -30,19 +44,22 @@ Heuristic = Callable[[RelaxedTask, State], Estimate]
 class Successors:
     """Applicable actions and their results, indexed by each action's first precondition."""
 
-    def __init__(self, task: GroundTask) -> None:
-        self.task = task
-        self.pre = [frozenset(a.pre) for a in task.actions]
-        self.add = [frozenset(a.add) for a in task.actions]
-        self.delete = [frozenset(a.delete) for a in task.actions]
+    def __init__(self, actions: Sequence[GroundAction]) -> None:
+        self.actions = actions
+        self.pre = [frozenset(a.pre) for a in actions]
+        self.add = [frozenset(a.add) for a in actions]
+        shared: dict[int, frozenset[int]] = {}  # actions share their delete tuples
+        self.delete = [
+            shared.get(id(a.delete)) or shared.setdefault(id(a.delete), frozenset(a.delete))
+            for a in actions
+        ]
         self.free: list[int] = []
         self.by_first: dict[int, list[int]] = {}
-        for i, a in enumerate(task.actions):
+        for i, a in enumerate(actions):
             if a.pre:
                 self.by_first.setdefault(min(a.pre), []).append(i)
             else:
                 self.free.append(i)
-        self.goal = frozenset(task.goal)
 
     def applicable(self, s: State) -> Iterator[int]:
         yield from self.free
@@ -55,31 +72,38 @@ class Successors:
     def apply(self, s: State, a: int) -> State:
         return (s - self.delete[a]) | self.add[a]
 
-    def is_goal(self, s: State) -> bool:
-        return not self.goal.isdisjoint(s)
+
+def holds(goal: Goal, s: State) -> bool:
+    return any(alternative <= s for alternative in goal)
+
+
+@dataclass(slots=True)
+class Budget:
+    """Expansions and seconds left, shared by every stage of one planning run."""
+
+    limits: Limits
+    start: float = field(default_factory=time.perf_counter)
+    expanded: int = 0
+
+    def exceeded(self) -> str:
+        if self.expanded > self.limits.max_iterations:
+            return f"gave up after {self.limits.max_iterations} expansions"
+        seconds = self.limits.max_seconds
+        if seconds is not None and time.perf_counter() - self.start > seconds:
+            return f"gave up after {seconds:g} s ({self.expanded} expansions)"
+        return ""
 
 
 @dataclass(frozen=True, slots=True)
-class SearchStats:
-    expanded: int
-    evaluated: int
-    seconds: float
+class Outcome:
+    """A search's result: the path (action numbers) or why there is none."""
+
+    path: tuple[int, ...] | None
+    reason: str = ""
+    limit: bool = False
 
 
-def _result(
-    name: str,
-    problem: PlanningProblem,
-    task: GroundTask,
-    plan: list[int] | None,
-    reason: str,
-    status: PlanStatus,
-    expanded: int,
-) -> PlanResult:
-    steps = tuple(task.actions[a].step for a in plan) if plan is not None else ()
-    return PlanResult(status, name, problem.goal, steps, reason, expanded)
-
-
-def _path(parents: dict[State, tuple[State | None, int]], s: State) -> list[int]:
+def _path(parents: dict[State, tuple[State | None, int]], s: State) -> tuple[int, ...]:
     plan: list[int] = []
     while True:
         parent, a = parents[s]
@@ -88,89 +112,258 @@ def _path(parents: dict[State, tuple[State | None, int]], s: State) -> list[int]
         plan.append(a)
         s = parent
     plan.reverse()
-    return plan
+    return tuple(plan)
 
 
-def _ground(problem: PlanningProblem) -> GroundTask | str:
+def greedy(
+    actions: Sequence[GroundAction],
+    n_atoms: int,
+    init: State,
+    goal: Goal,
+    budget: Budget,
+    guide: Goal | None = None,
+    boost: int = 1000,
+) -> Outcome:
+    """Lazy GBFS with h_FF and preferred operators from ``init`` to ``goal``.
+
+    ``guide`` is the goal the heuristic aims at, by default ``goal`` itself.
+    """
+    relaxed = RelaxedTask(n_atoms, actions, guide or goal)
+    succ = Successors(actions)
+    parents: dict[State, tuple[State | None, int]] = {}
+    counter = itertools.count()
+    preferred: list[tuple[float, int, State, int]] = []
+    regular: list[tuple[float, int, State, int]] = [(0.0, next(counter), init, -1)]
+    best_h = INF
+    priority = 0
+    turn = 0
+    while preferred or regular:
+        turn += 1
+        use_pref = bool(preferred) and (priority > 0 or not regular or turn % 2 == 0)
+        if use_pref and priority > 0:
+            priority -= 1
+        _, _, parent, a = heapq.heappop(preferred if use_pref else regular)
+        s, parent_state = (parent, None) if a == -1 else (succ.apply(parent, a), parent)
+        if s in parents:
+            continue
+        parents[s] = (parent_state, a)
+        if holds(goal, s):
+            return Outcome(_path(parents, s))
+        budget.expanded += 1
+        reason = budget.exceeded()
+        if reason:
+            return Outcome(None, reason, limit=True)
+        est = h_ff(relaxed, s)
+        h = est.value
+        if h == INF:
+            continue
+        if h < best_h:
+            best_h = h
+            priority += boost
+        pref = set(est.preferred)
+        for b in succ.applicable(s):
+            heapq.heappush(preferred if b in pref else regular, (h, next(counter), s, b))
+    return Outcome(None, "the search space is exhausted")
+
+
+def astar(
+    actions: Sequence[GroundAction],
+    n_atoms: int,
+    init: State,
+    goal: Goal,
+    budget: Budget,
+    heuristic: Heuristic = h_lmcut,
+    guide: Goal | None = None,
+) -> Outcome:
+    """A* from ``init`` to ``goal``; optimal when ``heuristic`` is admissible.
+
+    ``guide``, a goal implied by ``goal`` (a subset of its conditions), keeps it admissible.
+    """
+    relaxed = RelaxedTask(n_atoms, actions, guide or goal)
+    succ = Successors(actions)
+    cost = [a.cost for a in actions]
+    h0 = heuristic(relaxed, init).value
+    if h0 == INF:
+        return Outcome(None, "the goal is not reachable even with deletes ignored")
+    g_best: dict[State, float] = {init: 0.0}
+    parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
+    h_cache: dict[State, float] = {init: h0}
+    counter = itertools.count()
+    open_list = [(h0, h0, next(counter), init)]
+    closed: set[State] = set()
+    while open_list:
+        _, _, _, s = heapq.heappop(open_list)
+        if s in closed:
+            continue
+        if holds(goal, s):
+            return Outcome(_path(parents, s))
+        closed.add(s)
+        budget.expanded += 1
+        reason = budget.exceeded()
+        if reason:
+            return Outcome(None, reason, limit=True)
+        g = g_best[s]
+        for a in succ.applicable(s):
+            t = succ.apply(s, a)
+            if t in closed:
+                continue
+            ng = g + cost[a]
+            if ng >= g_best.get(t, INF):
+                continue
+            g_best[t] = ng
+            parents[t] = (s, a)
+            h = h_cache.get(t)
+            if h is None:
+                h = h_cache[t] = heuristic(relaxed, t).value
+            if h < INF:
+                heapq.heappush(open_list, (ng + h, h, next(counter), t))
+    return Outcome(None, "the search space is exhausted")
+
+
+def _task_goal(task: GroundTask) -> Goal:
+    return tuple(frozenset((g,)) for g in task.goal)
+
+
+def _finish(
+    name: str, problem: PlanningProblem, task: GroundTask, outcome: Outcome, budget: Budget
+) -> PlanResult:
+    if outcome.path is not None:
+        steps = tuple(task.actions[a].step for a in outcome.path)
+        return PlanResult(PlanStatus.SOLVED, name, problem.goal, steps, "", budget.expanded)
+    status = PlanStatus.LIMIT if outcome.limit else PlanStatus.NO_PLAN
+    reason = outcome.reason
+    if not outcome.limit:
+        reason = f"{problem.goal} cannot be reached from the environmental state: {reason}"
+    return PlanResult(status, name, problem.goal, (), reason, budget.expanded)
+
+
+def _ground(name: str, problem: PlanningProblem) -> GroundTask | PlanResult:
     try:
-        return ground(problem, costs=problem.cost_of())
+        task = ground(problem, costs=problem.cost_of())
     except GroundingError as e:
-        return str(e)
+        return PlanResult(PlanStatus.LIMIT, name, problem.goal, reason=str(e))
+    if not task.goal:
+        reason = f"{problem.goal} is not reachable from the environmental state"
+        return PlanResult(PlanStatus.NO_PLAN, name, problem.goal, reason=reason)
+    return task
+
+
+class Focus:
+    """The focus of a stage: best supporters under h_add, walked back from the false goals."""
+
+    def __init__(self, task: GroundTask) -> None:
+        self.task = task
+        self.relaxed = RelaxedTask.of(task)
+        self.achievers: list[list[int]] = [[] for _ in task.atoms]
+        for i, a in enumerate(task.actions):
+            for q in a.add:
+                self.achievers[q].append(i)
+
+    def actions(self, state: State, goals: Sequence[int], slack: float) -> list[GroundAction]:
+        cost, _ = self.relaxed.explore(state, combine_max=False, stop_at_goal=False)
+        actions = self.task.actions
+        keep: dict[int, None] = {}
+        stack = [g for g in goals if g not in state]
+        seen = set(stack)
+        while stack:
+            q = stack.pop()
+            for a in self.achievers[q]:
+                if a in keep:
+                    continue
+                value = actions[a].cost + sum(cost[p] for p in actions[a].pre)
+                if value <= cost[q] + slack:
+                    keep[a] = None
+                    for p in actions[a].pre:
+                        if p not in state and p not in seen:
+                            seen.add(p)
+                            stack.append(p)
+        return [actions[a] for a in keep]
 
 
 class SearchPlanner:
-    """Lazy greedy best-first search with h_FF and preferred operators (satisficing)."""
+    """Goal agenda, focused stages and lazy GBFS with h_FF (satisficing, complete)."""
 
     name = "search"
 
-    def __init__(self, boost: int = 1000) -> None:
-        self.boost = boost
+    def __init__(self, slacks: Sequence[float] = (0.0, 2.0), stage_cap: int = 2000) -> None:
+        self.slacks = tuple(slacks)
+        self.stage_cap = stage_cap
+
+    def focused(
+        self,
+        actions: Sequence[GroundAction],
+        n: int,
+        state: State,
+        goal: Goal,
+        guide: Goal,
+        budget: Budget,
+    ) -> Outcome:
+        return _focused_search(actions, n, state, goal, guide, budget, self.stage_cap)
 
     def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
-        limits = limits or Limits()
-        task = _ground(problem)
-        if isinstance(task, str):
-            return PlanResult(PlanStatus.LIMIT, self.name, problem.goal, reason=task)
-        relaxed = RelaxedTask(task)
-        succ = Successors(task)
-        init = frozenset(task.init)
-        if not task.goal:
-            return _result(
-                self.name, problem, task, None,
-                f"{problem.goal} is not reachable from the environmental state",
-                PlanStatus.NO_PLAN, 0,
-            )  # fmt: skip
-        parents: dict[State, tuple[State | None, int]] = {}
-        counter = itertools.count()
-        preferred: list[tuple[float, int, State, int]] = []
-        regular: list[tuple[float, int, State, int]] = []
-        # the initial state is reached by a pseudo-entry with no parent
-        regular.append((0.0, next(counter), init, -1))
-        best_h = INF
-        priority = 0  # > 0: preferred queue boosted
-        expanded = 0
-        turn = 0
-        while preferred or regular:
-            turn += 1
-            use_pref = bool(preferred) and (priority > 0 or not regular or turn % 2 == 0)
-            queue = preferred if use_pref else regular
-            if use_pref and priority > 0:
-                priority -= 1
-            _, _, parent, a = heapq.heappop(queue)
-            if a == -1:
-                s, parent_state = parent, None
-            else:
-                s, parent_state = succ.apply(parent, a), parent
-            if s in parents:
+        budget = Budget(limits or Limits())
+        task = _ground(self.name, problem)
+        if isinstance(task, PlanResult):
+            return task
+        staged = self.staged(task, budget)
+        if staged.path is not None or staged.limit:
+            return _finish(self.name, problem, task, staged, budget)
+        # a dead end of the stages: search the whole task from the start
+        whole = greedy(task.actions, len(task.atoms), task.init, _task_goal(task), budget)
+        return _finish(self.name, problem, task, whole, budget)
+
+    def staged(self, task: GroundTask, budget: Budget) -> Outcome:
+        index = {id(a): i for i, a in enumerate(task.actions)}
+        focus = Focus(task)
+        n = len(task.atoms)
+        stages: list[tuple[list[int], Goal]] = []
+        achievers = [a for a in task.actions if set(a.add) & set(task.goal)]
+        if len(task.goal) == 1 and len(achievers) == 1:
+            agenda = list(achievers[0].pre)
+            stages = [(agenda[: k + 1], (frozenset(agenda[: k + 1]),)) for k in range(len(agenda))]
+        stages.append((list(task.goal), _task_goal(task)))
+        state: State = task.init
+        path: list[int] = []
+        for goals, goal in stages:
+            if holds(goal, state):
                 continue
-            parents[s] = (parent_state, a)
-            if succ.is_goal(s):
-                return _result(
-                    self.name, problem, task, _path(parents, s), "", PlanStatus.SOLVED, expanded
-                )
-            expanded += 1
-            if expanded > limits.max_iterations:
-                return _result(
-                    self.name, problem, task, None,
-                    f"gave up after {limits.max_iterations} expansions",
-                    PlanStatus.LIMIT, expanded,
-                )  # fmt: skip
-            est = h_ff(relaxed, s)
-            h = est.value
-            if h == INF:
-                continue
-            if h < best_h:
-                best_h = h
-                priority += self.boost
-            pref = set(est.preferred)
-            for b in succ.applicable(s):
-                entry = (h, next(counter), s, b)
-                heapq.heappush(preferred if b in pref else regular, entry)
-        return _result(
-            self.name, problem, task, None,
-            f"the search space is exhausted: {problem.goal} cannot be reached",
-            PlanStatus.NO_PLAN, expanded,
-        )  # fmt: skip
+            # the heuristic aims at the goals still false; the test wants them all
+            guide = tuple(frozenset(g for g in alt if g not in state) for alt in goal)
+            outcome = Outcome(None)
+            for slack in (*self.slacks, INF):
+                if slack == INF:
+                    actions: Sequence[GroundAction] = task.actions
+                    outcome = greedy(actions, n, state, goal, budget, guide)
+                else:
+                    actions = focus.actions(state, goals, slack)
+                    outcome = self.focused(actions, n, state, goal, guide, budget)
+                if outcome.path is not None or outcome.limit:
+                    break
+            if outcome.path is None:
+                return outcome
+            succ = Successors(actions)
+            for a in outcome.path:
+                state = succ.apply(state, a)
+                path.append(index[id(actions[a])])
+        return Outcome(tuple(path))
+
+
+def _focused_search(
+    actions: Sequence[GroundAction],
+    n: int,
+    state: State,
+    goal: Goal,
+    guide: Goal,
+    budget: Budget,
+    cap: int,
+) -> Outcome:
+    """A* with LM-cut in a small focus (the stage's cheapest plan); GBFS if it grows large."""
+    local = Budget(Limits(cap, budget.limits.max_depth, budget.limits.max_seconds), budget.start)
+    outcome = astar(actions, n, state, goal, local, guide=guide)
+    budget.expanded += local.expanded
+    if outcome.limit and not budget.exceeded():
+        return greedy(actions, n, state, goal, budget, guide)
+    return outcome
 
 
 class OptimalPlanner:
@@ -182,65 +375,11 @@ class OptimalPlanner:
         self.heuristic = heuristic
 
     def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
-        limits = limits or Limits()
-        task = _ground(problem)
-        if isinstance(task, str):
-            return PlanResult(PlanStatus.LIMIT, self.name, problem.goal, reason=task)
-        relaxed = RelaxedTask(task)
-        succ = Successors(task)
-        cost = [a.cost for a in task.actions]
-        init = frozenset(task.init)
-        h0 = self.heuristic(relaxed, init).value
-        if h0 == INF:
-            return _result(
-                self.name, problem, task, None,
-                f"{problem.goal} is not reachable from the environmental state",
-                PlanStatus.NO_PLAN, 0,
-            )  # fmt: skip
-        g_best: dict[State, float] = {init: 0.0}
-        parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
-        h_cache: dict[State, float] = {init: h0}
-        counter = itertools.count()
-        open_list = [(h0, h0, next(counter), init)]
-        closed: set[State] = set()
-        expanded = 0
-        while open_list:
-            _, _, _, s = heapq.heappop(open_list)
-            if s in closed:
-                continue
-            if succ.is_goal(s):
-                return _result(
-                    self.name, problem, task, _path(parents, s), "", PlanStatus.SOLVED, expanded
-                )
-            closed.add(s)
-            expanded += 1
-            if expanded > limits.max_iterations:
-                return _result(
-                    self.name, problem, task, None,
-                    f"gave up after {limits.max_iterations} expansions",
-                    PlanStatus.LIMIT, expanded,
-                )  # fmt: skip
-            g = g_best[s]
-            for a in succ.applicable(s):
-                t = succ.apply(s, a)
-                if t in closed:
-                    continue
-                ng = g + cost[a]
-                if ng >= g_best.get(t, INF):
-                    continue
-                g_best[t] = ng
-                parents[t] = (s, a)
-                h = h_cache.get(t)
-                if h is None:
-                    h = h_cache[t] = self.heuristic(relaxed, t).value
-                if h == INF:
-                    continue
-                heapq.heappush(open_list, (ng + h, h, next(counter), t))
-        return _result(
-            self.name, problem, task, None,
-            f"the search space is exhausted: {problem.goal} cannot be reached",
-            PlanStatus.NO_PLAN, expanded,
-        )  # fmt: skip
-
-
-__all__ = ["OptimalPlanner", "SearchPlanner", "SearchStats", "Successors"]
+        budget = Budget(limits or Limits())
+        task = _ground(self.name, problem)
+        if isinstance(task, PlanResult):
+            return task
+        outcome = astar(
+            task.actions, len(task.atoms), task.init, _task_goal(task), budget, self.heuristic
+        )
+        return _finish(self.name, problem, task, outcome, budget)
