@@ -158,3 +158,43 @@ def test_check_warns_about_single_use_variables_and_uninstantiable_effects(
     assert "the ADD LIST condition Near(-) can never be instantiated" in out
     assert f"{rules}:4:1: warning: Noop: the ADD_LIST is empty" in out
     assert out.splitlines()[-1].endswith("; 6 warnings")
+
+
+@pytest.mark.parametrize("planner", ["goalstack", "search"])
+def test_every_plan_output_validates(planner: str, tmp_path: Path) -> None:
+    for fmt in ("text", "json"):
+        out = tmp_path / f"plan.{fmt}"
+        code = main(["plan", CRANFIELD, "--planner", planner, "--format", fmt, "-o", str(out)])
+        assert code == 0
+        proc = run("validate", "examples/cranfield", str(out))
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert proc.stdout.startswith("ok: 119 actions reach Assembled(Benchmark)")
+
+
+def test_validate_names_the_first_failing_step_and_condition(tmp_path: Path) -> None:
+    lines = (CRANFIELD_SEED / "expected-plan-assembled.txt").read_text().splitlines()
+    del lines[2]  # no Grasp(Casing1): Place(Casing1,...) at step 5 lacks Grasped(Casing1)
+    plan = tmp_path / "plan.txt"
+    plan.write_text("\n".join(lines) + "\n")
+    proc = run("validate", "examples/cranfield", str(plan))
+    assert proc.returncode == 1
+    assert proc.stdout == (
+        "step 5: precondition Grasped(Casing1) of Place(Casing1,Jig_lower_center) does not hold\n"
+    )
+
+
+def test_validate_rejects_a_malformed_plan_with_its_place(tmp_path: Path) -> None:
+    plan = tmp_path / "plan.txt"
+    plan.write_text("Find(Casing1)\n  Grasp(Casing1\n")
+    proc = run("validate", "examples/cranfield", str(plan))
+    assert proc.returncode == 2
+    assert (
+        proc.stderr
+        == f"{plan}:2:16: expected ',' or ')' in the parameters of Grasp, found end of file\n"
+    )
+
+
+def test_time_limit_ends_planning_with_a_reason(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["plan", CRANFIELD, "--planner", "optimal", "--time-limit", "0.5"])
+    assert code == 1
+    assert "gave up after 0.5 s" in capsys.readouterr().err

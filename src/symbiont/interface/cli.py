@@ -17,11 +17,16 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from symbiont.errors import SymbiontError
+from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
 from symbiont.interface import render
 from symbiont.job import Job, JobInputs, load_job, override, read_job_file
 from symbiont.language.lint import lint_rules
+from symbiont.language.lexer import Source
+from symbiont.language.parser import parse_plan
+from symbiont.language.terms import Condition
 from symbiont.planning.emt import build_emt
+from symbiont.planning.problem import Limits
+from symbiont.planning.validate import validate_plan
 from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import build_task_tree
 
@@ -55,6 +60,23 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
     plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
     plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
+    plan.add_argument(
+        "--time-limit", type=float, metavar="SECONDS", help="stop planning after this long"
+    )
+    plan.add_argument(
+        "--max-iterations", type=int, metavar="N", help="goal-stack cycles or search expansions"
+    )
+
+    validate = sub.add_parser(
+        "validate", help="replay a plan against the rules from the job's state: ok, or why not"
+    )
+    _add_job_arguments(validate)
+    validate.add_argument(
+        "plan_file",
+        type=Path,
+        metavar="PLANFILE",
+        help="one action per line (symbiont plan's text or JSON output also reads)",
+    )
 
     check = sub.add_parser("check", help="load a job's inputs and warn about suspicious rules")
     _add_job_arguments(check)
@@ -108,7 +130,12 @@ def _mode_for(output: Path) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     job = _job(args)
-    result = PLANNERS[args.planner].plan(job.problem)
+    defaults = Limits()
+    limits = Limits(
+        max_iterations=args.max_iterations or defaults.max_iterations,
+        max_seconds=args.time_limit,
+    )
+    result = PLANNERS[args.planner].plan(job.problem, limits)
     if not result.solved:
         print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
         return EXIT_NO_PLAN
@@ -125,6 +152,30 @@ def _plan(args: argparse.Namespace) -> int:
         text = "\n".join(parts)
     _write(text, args.output)
     return EXIT_OK
+
+
+def _read_plan(path: Path) -> tuple[Condition, ...]:
+    source = Source.read(path, ConditionSyntaxError, JobFileError)
+    if source.text.lstrip().startswith("{"):
+        try:
+            data = json.loads(source.text)
+        except json.JSONDecodeError as e:
+            raise ConditionSyntaxError(source.name, e.lineno, e.colno, f"expected JSON, {e.msg}")
+        actions = data.get("plan") if isinstance(data, dict) else None
+        if not isinstance(actions, list) or not all(isinstance(a, str) for a in actions):
+            raise ConditionSyntaxError(source.name, 1, 1, 'expected {"plan": ["Action", ...]}')
+        source = Source(source.name, "\n".join(actions))
+    return parse_plan(source)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    job = _job(args)
+    result = validate_plan(job.problem, _read_plan(args.plan_file))
+    if result.ok:
+        print(f"ok: {len(result.steps)} actions reach {job.problem.goal}")
+        return EXIT_OK
+    print(result.reason)
+    return EXIT_NO_PLAN
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -146,6 +197,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "plan":
             return _plan(args)
+        if args.command == "validate":
+            return _validate(args)
         return _check(args)
     except SymbiontError as e:
         print(e, file=sys.stderr)

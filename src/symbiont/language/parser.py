@@ -352,3 +352,32 @@ def parse_difficulties(source: Source) -> tuple[str, ...]:
             raise r.expected("the name of a difficult condition", tok)
         out.setdefault(r.identifier(tok, "the name of a difficult condition"))
     return tuple(out)
+
+
+def parse_plan(source: Source) -> tuple[Condition, ...]:
+    """A plan: one action (a ground operator header) per line, as in Appendix B.
+
+    A leading plan number and the header line ``Plan Number  Task Description`` that
+    ``symbiont plan`` prints are skipped, so its text output reads back as it is.
+    """
+    out: list[Condition] = []
+    offset = 0
+    for line_text in source.text.splitlines(keepends=True):
+        body = line_text.strip()
+        start = offset + len(line_text) - len(line_text.lstrip())
+        offset += len(line_text)
+        if not body or body.split() == ["Plan", "Number", "Task", "Description"]:
+            continue
+        number, _, rest = body.partition(" ")
+        if number.isdigit() and rest.strip():
+            start += len(line_text.lstrip()) - len(line_text.lstrip()[len(number) :].lstrip())
+            body = rest.strip()
+        line, col = source.place(start)
+        text = "\n" * (line - 1) + " " * (col - 1) + body
+        action = parse_goal(Source(source.name, text))
+        if not action.is_ground:
+            raise source.error(
+                ConditionSyntaxError, start, f"expected a ground action, found {action}"
+            )
+        out.append(action)
+    return tuple(out)

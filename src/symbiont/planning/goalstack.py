@@ -25,6 +25,7 @@ was applied but did not make its goal true stops it, and ``Limits`` bound the re
 from __future__ import annotations
 
 import itertools
+import time
 from dataclasses import dataclass
 
 from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef
@@ -128,6 +129,8 @@ class _Run:
     def run(self) -> PlanResult:
         stack = [_Entry(self.goal, None, None, True)]
         limits = self.limits
+        start = time.perf_counter()
+        deadline = None if limits.max_seconds is None else start + limits.max_seconds
         iterations = 0
         while stack:
             iterations += 1
@@ -136,6 +139,10 @@ class _Run:
                     PlanStatus.LIMIT,
                     f"gave up after {limits.max_iterations} goal-stack cycles",
                     iterations,
+                )
+            if deadline is not None and iterations % 1024 == 0 and time.perf_counter() > deadline:
+                return self.stop(
+                    PlanStatus.LIMIT, f"gave up after {limits.max_seconds:g} s", iterations
                 )
             entry = stack[-1]
             if self.holds(entry.condition):  # B.1
