@@ -20,15 +20,15 @@ from pathlib import Path
 from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
 from symbiont.interface import render
 from symbiont.job import Job, JobInputs, load_job, override, read_job_file
-from symbiont.language.lint import lint_rules
 from symbiont.language.lexer import Source
+from symbiont.language.lint import lint_rules
 from symbiont.language.parser import parse_plan
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import build_emt
 from symbiont.planning.problem import Limits
-from symbiont.planning.validate import validate_plan
 from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import build_task_tree
+from symbiont.planning.validate import validate_plan
 
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -160,7 +160,8 @@ def _read_plan(path: Path) -> tuple[Condition, ...]:
         try:
             data = json.loads(source.text)
         except json.JSONDecodeError as e:
-            raise ConditionSyntaxError(source.name, e.lineno, e.colno, f"expected JSON, {e.msg}")
+            msg = f"expected JSON, {e.msg}"
+            raise ConditionSyntaxError(source.name, e.lineno, e.colno, msg) from None
         actions = data.get("plan") if isinstance(data, dict) else None
         if not isinstance(actions, list) or not all(isinstance(a, str) for a in actions):
             raise ConditionSyntaxError(source.name, 1, 1, 'expected {"plan": ["Action", ...]}')
