@@ -43,7 +43,17 @@ from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
 
 JOB_FILE = "job.toml"
-_KEYS = {"name", "rules", "state", "goal", "goal_file", "types", "difficulties", "task_tree"}
+_KEYS = {
+    "name",
+    "rules",
+    "state",
+    "goal",
+    "goal_file",
+    "types",
+    "difficulties",
+    "task_tree",
+    "durations",
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +68,8 @@ class JobInputs:
     types: Path | None = None
     difficulties: Path | None = None
     groupings: tuple[Grouping, ...] = ()
+    durations: tuple[tuple[str, float], ...] = ()
+    """Expected seconds per action, by operator name (``[durations]``)."""
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
     goal_verbatim: bool = True
@@ -144,6 +156,7 @@ def read_job_file(path: Path) -> JobInputs:
         types=file("types"),
         difficulties=file("difficulties"),
         groupings=_groupings(data.get("task_tree", {}), keys),
+        durations=_durations(data.get("durations", {}), keys),
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
     )
@@ -189,6 +202,20 @@ def _toml_kind(value: object) -> str:
     kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
     kinds |= {list: "an array", dict: "a table"}
     return kinds.get(type(value), "a date or time")
+
+
+def _durations(table: object, keys: _KeyPlaces) -> tuple[tuple[str, float], ...]:
+    """``[durations]``: operator name = expected seconds, a positive number."""
+    if not isinstance(table, dict):
+        raise keys.error("durations", f"expected a [durations] table, found {_toml_kind(table)}")
+    out = []
+    for name, value in table.items():
+        if isinstance(value, bool) or not isinstance(value, int | float) or value <= 0:
+            raise keys.error(
+                name, f"expected a positive number of seconds for {name!r}, found {value!r}"
+            )
+        out.append((name, float(value)))
+    return tuple(out)
 
 
 def _groupings(table: object, keys: _KeyPlaces) -> tuple[Grouping, ...]:
@@ -260,7 +287,9 @@ def load_job(inputs: JobInputs) -> Job:
             name, line, col = inputs.goal_place
             where = f"{e.line}:{e.col} of the goal text"
             raise ConditionSyntaxError(name, line, col, f"{e.message} (at {where})") from None
-    problem = PlanningProblem(rules, state, goal, types or ObjectTypes(), frozenset(difficulties))
+    problem = PlanningProblem(
+        rules, state, goal, types or ObjectTypes(), frozenset(difficulties), inputs.durations
+    )
     return Job(inputs.name or str(goal), problem, inputs.groupings, inputs)
 
 
