@@ -8,9 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import CRANFIELD_SEED, EXAMPLES, REPO
 
 from symbiont.interface.cli import main
+
+from conftest import CRANFIELD_SEED, EXAMPLES, REPO
 
 CRANFIELD = str(EXAMPLES / "cranfield")
 

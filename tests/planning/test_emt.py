@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from conftest import ProblemFactory
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -10,6 +9,8 @@ from symbiont.language.terms import Condition, Operator, Wildcard
 from symbiont.planning.emt import build_emt
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.steps import PlanStep, matches_pattern
+
+from conftest import ProblemFactory
 
 # A hand-checked job: pick a bolt, fit it, then tighten it.
 RULES = """

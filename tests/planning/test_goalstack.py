@@ -5,11 +5,12 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import CRANFIELD_SEED, ProblemFactory, load_example
 
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.problem import Limits, PlanStatus
 from symbiont.planning.validate import validate_plan
+
+from conftest import CRANFIELD_SEED, ProblemFactory, load_example
 
 PLANNER = GoalStackPlanner()
 

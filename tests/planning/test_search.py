@@ -6,13 +6,14 @@ from pathlib import Path
 
 import pytest
 
-from conftest import CRANFIELD_SEED, EXAMPLES, ProblemFactory, load_example
 from symbiont.job import load_job, read_job_file
 from symbiont.planning.grounding import ground
 from symbiont.planning.heuristics import RelaxedTask, h_add, h_ff, h_lmcut, h_max
 from symbiont.planning.problem import Limits, PlanStatus
 from symbiont.planning.search import OptimalPlanner, SearchPlanner
 from symbiont.planning.validate import validate_plan
+
+from conftest import CRANFIELD_SEED, EXAMPLES, ProblemFactory, load_example
 
 
 def test_cranfield_grounds_only_what_the_goal_needs() -> None:

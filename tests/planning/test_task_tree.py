@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from conftest import load_example
-
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.task_tree import Grouping, build_task_tree
+
+from conftest import load_example
 
 
 def cranfield_steps():  # type: ignore[no-untyped-def]
