@@ -9,14 +9,15 @@ where the goal stack commits:
    ones. It searches only the *focus*: the actions found by walking back from the stage's false
    goal conditions through their cheapest achievers under h_add from the current state (the
    best supporters of a relaxed plan). In Cranfield that is the seven actions that move one
-   part, not the thousands that could move any part. A stage that fails in its focus widens it,
-   and finally searches the whole task.
+   part, not the thousands that could move any part. A stage that fails in its focus widens it
+   once; if it still fails, the agenda's order does not work for this task (achieving the next
+   condition must undo an earlier one, as in blocksworld) and the stages are abandoned.
 3. **Greedy best-first search** within a stage: lazy GBFS with h_FF and preferred operators, as
    Fast Downward's ``lazy_greedy([ff], preferred=[ff])`` -- a state is evaluated when expanded,
    its successors wait under its value in two queues (preferred operators and the rest), the
    queues alternate and the preferred one is boosted after progress.
-4. **Completeness.** If the staged plan runs into a dead end, GBFS over the whole task from the
-   initial state decides; it recognises repeated states and so finds a plan whenever one exists.
+4. **Completeness.** If the stages are abandoned, GBFS over the whole task from the initial state
+   decides; it recognises repeated states and so finds a plan whenever one exists.
 
 ``optimal``: A* with LM-cut over the whole task; the plan has least total cost (the fewest
 operators, or least total expected time when the job gives durations).
@@ -330,13 +331,10 @@ class SearchPlanner:
             # the heuristic aims at the goals still false; the test wants them all
             guide = tuple(frozenset(g for g in alt if g not in state) for alt in goal)
             outcome = Outcome(None)
-            for slack in (*self.slacks, INF):
-                if slack == INF:
-                    actions: Sequence[GroundAction] = task.actions
-                    outcome = greedy(actions, n, state, goal, budget, guide)
-                else:
-                    actions = focus.actions(state, goals, slack)
-                    outcome = self.focused(actions, n, state, goal, guide, budget)
+            actions: Sequence[GroundAction] = ()
+            for slack in self.slacks:
+                actions = focus.actions(state, goals, slack)
+                outcome = self.focused(actions, n, state, goal, guide, budget)
                 if outcome.path is not None or outcome.limit:
                     break
             if outcome.path is None:
