@@ -61,6 +61,10 @@ class RelaxedTask:
                 self.pre_of[p].append(i)
         self.free = [i for i, p in enumerate(self.pre) if not p]
         self.pre_atoms = [p for p, users in enumerate(self.pre_of) if users]
+        self.adders: list[list[int]] = [[] for _ in range(self.n_atoms)]
+        for i, adds in enumerate(self.add):
+            for q in adds:
+                self.adders[q].append(i)
         self.goal = (target,)
         self.goal_set = frozenset(self.goal)
 
@@ -176,55 +180,91 @@ def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
     """LM-cut: the sum of the costs of disjunctive action landmarks found by h_max cuts."""
     costs = relaxed.cost[:]
     total = 0.0
-    saved = relaxed.cost
-    try:
-        relaxed.cost = costs
-        while True:
-            hmax, _ = relaxed.explore(state, combine_max=True, stop_at_goal=False)
-            g, _ = relaxed.goal_cost(hmax)
-            if g == INF:
-                return Estimate(INF)
-            if g == 0:
-                return Estimate(total)
-            # precondition choice function: a precondition of maximal h_max
-            pcf = [max(p, key=hmax.__getitem__) if p else -1 for p in relaxed.pre]
-            cut = _cut(relaxed, state, pcf, _goal_zone(relaxed, hmax, pcf, costs))
-            if not cut:
-                return Estimate(total)
-            m = min(costs[a] for a in cut)
-            total += m
-            for a in cut:
-                costs[a] -= m
-    finally:
-        relaxed.cost = saved
+    target = relaxed.goal[0]
+    while True:
+        hmax, pcf, chosen_by = _hmax_pcf(relaxed, state, costs)
+        g = hmax[target]
+        if g == INF:
+            return Estimate(INF)
+        if g == 0:
+            return Estimate(total)
+        cut = _cut(relaxed, state, chosen_by, _goal_zone(relaxed, target, pcf, costs))
+        if not cut:
+            return Estimate(total)
+        m = min(costs[a] for a in cut)
+        total += m
+        for a in cut:
+            costs[a] -= m
 
 
-def _goal_zone(
-    relaxed: RelaxedTask, hmax: list[float], pcf: list[int], costs: list[float]
-) -> set[int]:
-    """Atoms from which a goal atom is reached by zero-cost justification-graph edges."""
-    zone = {a for a in relaxed.goal if hmax[a] < INF}
-    by_add: dict[int, list[int]] = {}
-    for a, adds in enumerate(relaxed.add):
-        if costs[a] == 0 and pcf_ok(pcf[a], hmax):
-            for q in adds:
-                by_add.setdefault(q, []).append(a)
-    stack = list(zone)
+def _hmax_pcf(
+    relaxed: RelaxedTask, state: frozenset[int], costs: list[float]
+) -> tuple[list[float], list[int], list[list[int]]]:
+    """h_max under ``costs``; each action's precondition choice (a precondition of greatest
+    h_max: the last one settled), and for each atom the actions that chose it."""
+    n = relaxed.n_atoms
+    hmax = [INF] * n
+    pcf = [-1] * len(costs)
+    chosen_by: list[list[int]] = [[] for _ in range(n)]
+    unsat = relaxed.pre_count[:]
+    pre_of, add = relaxed.pre_of, relaxed.add
+    heap: list[tuple[float, int]] = []
+    for p in relaxed.pre_atoms:
+        if p in state:
+            hmax[p] = 0.0
+            heap.append((0.0, p))
+    for a in relaxed.free:
+        c = costs[a]
+        for q in add[a]:
+            if c < hmax[q]:
+                hmax[q] = c
+                heap.append((c, q))
+    heapq.heapify(heap)
+    push, pop = heapq.heappush, heapq.heappop
+    while heap:
+        c, p = pop(heap)
+        if c > hmax[p]:
+            continue
+        for a in pre_of[p]:
+            unsat[a] -= 1
+            if unsat[a] == 0:  # p is settled last: its h_max is the greatest
+                pre = relaxed.pre[a]
+                if len(pre) > 1:  # among equals, the first written, as the old order did
+                    p_max = max(pre, key=hmax.__getitem__)
+                else:
+                    p_max = p
+                pcf[a] = p_max
+                chosen_by[p_max].append(a)
+                new = c + costs[a]
+                for q in add[a]:
+                    if new < hmax[q]:
+                        hmax[q] = new
+                        push(heap, (new, q))
+    return hmax, pcf, chosen_by
+
+
+def _goal_zone(relaxed: RelaxedTask, target: int, pcf: list[int], costs: list[float]) -> set[int]:
+    """Atoms from which the goal is reached by zero-cost justification-graph edges."""
+    zone = {target}
+    stack = [target]
+    adders = relaxed.adders
     while stack:
         q = stack.pop()
-        for a in by_add.get(q, ()):
+        for a in adders[q]:
             src = pcf[a]
-            if src >= 0 and src not in zone:
+            if src >= 0 and costs[a] == 0 and src not in zone:
                 zone.add(src)
                 stack.append(src)
     return zone
 
 
-def _cut(relaxed: RelaxedTask, state: frozenset[int], pcf: list[int], zone: set[int]) -> set[int]:
+def _cut(
+    relaxed: RelaxedTask, state: frozenset[int], chosen_by: list[list[int]], zone: set[int]
+) -> set[int]:
     """Actions entered from before the goal zone with an effect inside it."""
     add = relaxed.add
-    reached = set(state)
-    stack = [p for p in relaxed.pre_atoms if p in reached]
+    reached = {p for p in relaxed.pre_atoms if p in state}
+    stack = list(reached)
     cut: set[int] = set()
     acts = list(relaxed.free)
     while True:
@@ -237,8 +277,7 @@ def _cut(relaxed: RelaxedTask, state: frozenset[int], pcf: list[int], zone: set[
                     stack.append(r)
         if not stack:
             return cut
-        q = stack.pop()
-        acts = [a for a in relaxed.pre_of[q] if pcf[a] == q]
+        acts = chosen_by[stack.pop()]
 
 
 def pre_of_any(pre_of: list[list[int]], p: int) -> bool:
