@@ -1,45 +1,43 @@
 """The goal-stack Job Planner with the backtracking that 2.3.4 asks for.
 
-The planner is outline A-C of 2.3 as ``goalstack`` runs it, made a depth-first search: where
-the report makes a choice, every alternative is kept in a choice point, the report's own choice
-first, and a dead end resumes the most recent choice point that has an alternative left.
-
-Choice points, each tried in this order:
+Outline A-C of 2.3, run as ``goalstack`` runs it, made a depth-first search: at each choice the
+report makes, every alternative is kept in a choice point, the report's own choice first, and a
+dead end resumes the latest choice point that has an alternative left. The choice points, each
+tried in this order:
 
 * the operator for a goal that is not true (B.2.c): every operator of 2.3.5, by highest PD,
   then PA, then file order (2.3.6);
 * the binding that makes a goal true (B.1, 2.3.1): every world condition that matches it, in
   world order; and, when an operator is applied, each object of the type of a ``#Type``
   variable still free (2.2.4), in the order of the types input;
-* the order of an operator's preconditions (B.2.e): first as written; another order only when
-  2.3.4's case arises;
-* 2.3.4's case itself -- the last precondition of an operator is true but an earlier one was
-  undone while achieving the later ones (B.1.a.1.b). Two alternatives are opened: the undone
-  preconditions are pushed again to be re-achieved before the operator is verified again
-  (STRIPS does this), tried at once; and the operator's precondition choice point gets the
-  order that achieves the undone preconditions after the others, tried when everything since
-  has failed.
+* the order of an operator's preconditions (B.2.e): as written, and other orders only as
+  2.3.4's case gives them;
+* 2.3.4's case itself -- the operator's last precondition is true but one met earlier was
+  undone while achieving the others (B.1.a.1.b). At once, the undone preconditions are pushed
+  again, to be re-achieved before the operator is verified again (as STRIPS does); and the
+  operator's precondition-order choice point is given the order that achieves the undone ones
+  after the others, tried when everything since has failed.
 
 A dead end is anything the faithful planner stops at: an operator that cannot be instantiated,
-a goal no operator achieves, a goal that recurs among its own ancestors (infinite regress), an
+a goal no operator achieves, a goal recurring among its own ancestors (infinite regress), an
 applied operator that did not make its goal true, a goal stack deeper than ``max_depth``.
 
-2.3.4 asks that the planner "recognise previously attempted planning paths": every planning
-state -- the world model and the goal stack, resolved under the bindings with variables renamed
-canonically -- is remembered by its 64-bit hash, and a state met again is a dead end (it is
-either an ancestor, a cycle, or was explored and failed). So the search always ends: with a
-plan; with ``LIMIT`` at ``max_iterations`` goal-stack cycles or ``max_seconds``; or with
-``NO_PLAN`` when every alternative is exhausted. Where the faithful planner solves a job, it
-never meets a dead end, and this planner returns the very same plan.
+2.3.4 asks the planner to "recognize previously attempted planning paths": each planning state
+-- the world model and the goal stack, resolved under the bindings, variables numbered in order
+of appearance -- is remembered by its 64-bit hash, and a state met again is a dead end (an
+ancestor, so a cycle, or explored and failed). So the search always ends: with a plan; with
+``LIMIT`` at ``max_iterations`` goal-stack cycles or ``max_seconds``; or with ``NO_PLAN`` when
+every alternative has been tried. Where the faithful planner solves a job it meets no dead end,
+and this planner returns the very same plan.
 
-Why the Sussman anomaly (examples/sussman) needs the re-achieving alternative: reordering alone
-cannot solve it. The goal stack achieves each precondition completely before the next, and
-with C on A, achieving On(A,B) first is undone by achieving On(B,C) (A must come off B), while
-On(B,C) first is undone by achieving On(A,B) (B, now on C, must come off for C to come off A).
-Pushing the undone On(A,B) again after On(B,C) succeeds: 10 block moves and the tower step. The
-6-move optimum interleaves the two goals (C is moved off A for On(A,B) before On(B,C) is
-achieved), which no order of a goal stack's goals produces -- the reason the report points to
-NOAH's critics and MOLGEN's constraints.
+The Sussman anomaly (examples/sussman) is why re-achieving is needed; reordering alone cannot
+solve it. A goal stack achieves each precondition completely before the next. With C on A,
+achieving On(A,B) first is undone by achieving On(B,C) (A must come off B), and On(B,C) first
+is undone by achieving On(A,B) (B, now on C, must come off for C to come off A). Pushing the
+undone On(A,B) again after On(B,C) works: 10 block moves and the tower step. The 6-move optimum
+interleaves the goals -- C is moved off A, towards On(A,B), before On(B,C) is achieved -- which
+no order of a goal stack's goals gives: the report's pointer to NOAH's critics and MOLGEN's
+constraint posting.
 """
 
 from __future__ import annotations
@@ -48,62 +46,145 @@ import copy
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import partial
 
 from symbiont.language.terms import Condition, Param, Variable, VarRef, Wildcard
 from symbiont.planning.goalstack import _pattern_key, _Run
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
 from symbiont.planning.selection import Candidate, score
-from symbiont.planning.steps import OperatorUse
+from symbiont.planning.steps import (
+    OperatorUse,
+    PlanStep,
+    UninstantiableError,
+    deleted_by,
+    instantiate,
+)
 from symbiont.planning.unify import resolve_condition
-from symbiont.planning.world import matches, satisfy
+from symbiont.planning.world import WorldModel, matches, satisfy
 
 Alternative = Callable[["_State"], str | None]
-"""One branch of a choice point: changes the state, and returns why it is a dead end, or None."""
+"""One branch of a choice point: it changes the state and returns why it is a dead end, or None."""
 
 
 @dataclass(frozen=True, slots=True)
 class _Push:
     """One pushing of an operator's preconditions: the order used and its choice point."""
 
+    use: OperatorUse
     order: tuple[int, ...]
     """Indexes into the operator's preconditions, in the order they are achieved."""
     choice: _Choice | None
+    use_key: int | None
+    """The hash of the operator use if it has no variables (so it never changes), else None."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class _Entry:
-    """A goal on the stack, as in ``goalstack``; immutable, so states can share entries."""
+    """A goal on the stack, as in ``goalstack``; immutable, so that states can share entries.
+
+    The stack below an entry never changes while the entry is on it, so ``prefix``, the hash of
+    the stack up to and including this entry, is computed once if none of it has variables.
+    """
 
     condition: Condition
-    owner: OperatorUse | None
+    push: _Push | None
+    """The pushing that made this a precondition of an operator; None for the job's goal."""
     parent: _Entry | None
     last: bool
+    depth: int
+    """The entry's position in the stack."""
     chosen: OperatorUse | None = None
-    push: _Push | None = None
+    prefix: int | None = None
+
+    @property
+    def owner(self) -> OperatorUse | None:
+        return None if self.push is None else self.push.use
+
+
+def _entry(
+    stack: list[_Entry],
+    condition: Condition,
+    push: _Push | None,
+    parent: _Entry | None,
+    last: bool,
+    chosen: OperatorUse | None = None,
+) -> _Entry:
+    """The entry that goes on top of ``stack``."""
+    below = stack[-1].prefix if stack else 0
+    use_key = None if push is None else push.use_key
+    prefix = None
+    if below is not None and _is_fixed(condition) and (push is None or use_key is not None):
+        where = -1 if parent is None else parent.depth
+        prefix = hash((below, condition, last, chosen is not None, use_key, where))
+    return _Entry(condition, push, parent, last, len(stack), chosen, prefix)
 
 
 class _State(_Run):
-    """The faithful planner's state (world model, bindings, plan, its 2.3.1/2.3.5/2.3.7
-    steps) with a goal stack of immutable entries, so that it can be forked at a choice point."""
+    """The faithful planner's state -- world model, bindings, plan, and its 2.3.1, 2.3.5 and
+    2.3.7 steps -- with a goal stack of immutable entries and the world model's hash."""
 
-    stack: list[_Entry]
+    def __init__(self, problem: PlanningProblem, limits: Limits) -> None:
+        super().__init__(problem, limits)
+        self.stack: list[_Entry] = []
+        self.stack.append(_entry(self.stack, self.goal, None, None, True))
+        self.world_hash = 0
+        """The XOR of the hashes of the world's conditions, kept as they are added and deleted."""
+        for c in self.world:
+            self.world_hash ^= hash(c)
 
-    def fork(self) -> _State:
-        new = copy.copy(self)  # shares the problem, unifier, scope counter and rule cache
-        new.world = self.world.copy()
-        new.bindings = dict(self.bindings)
-        new.steps = list(self.steps)
-        new.stack = list(self.stack)
-        return new
+    def apply(self, use: OperatorUse) -> str | None:
+        """Apply an operator as ``goalstack`` does (2.3.2), keeping the world's hash."""
+        try:
+            step, chosen = instantiate(use, self.bindings, self.problem.types)
+        except UninstantiableError as e:
+            return f"cannot apply {e.operator}: {e}"
+        self.bindings.update(chosen)
+        world = self.world
+        for d in step.delete_list:  # the DELETE list first, as apply_step does
+            for c in deleted_by(d, world):
+                world.remove(c)
+                self.world_hash ^= hash(c)
+        for a in step.add_list:
+            if world.add(a):
+                self.world_hash ^= hash(a)
+        self.steps.append(step)
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class _Snapshot:
+    """A state kept at a choice point. The world model is kept as its conditions, in order,
+    and is built again only when the state is resumed."""
+
+    base: _State
+    world: tuple[Condition, ...]
+    world_hash: int
+    bindings: dict[Variable, Param]
+    steps: tuple[PlanStep, ...]
+    stack: tuple[_Entry, ...]
+
+    @classmethod
+    def of(cls, s: _State) -> _Snapshot:
+        return cls(
+            s, tuple(s.world), s.world_hash, dict(s.bindings), tuple(s.steps), tuple(s.stack)
+        )
+
+    def resume(self) -> _State:
+        s = copy.copy(self.base)  # shares the problem, unifier, scope counter and rule cache
+        s.world = WorldModel(self.world)
+        s.world_hash = self.world_hash
+        s.bindings = dict(self.bindings)
+        s.steps = list(self.steps)
+        s.stack = list(self.stack)
+        return s
 
 
 @dataclass(slots=True, eq=False)
 class _Choice:
     """A choice point: the state before it, and the alternatives not yet tried."""
 
-    snapshot: _State
+    snapshot: _Snapshot
     pending: deque[Alternative]
     orders: set[tuple[int, ...]] = field(default_factory=set)
     """For a precondition-order choice point: every order tried or pending."""
@@ -119,36 +200,32 @@ class BacktrackingPlanner:
 
 
 class _Search:
+    """One planning run: the choice points, the states seen, and what the dead ends were."""
+
     def __init__(self, problem: PlanningProblem, limits: Limits) -> None:
         self.problem = problem
         self.limits = limits
         self.choices: list[_Choice] = []
         self.seen: set[int] = set()
+        self.iterations = 0
         self.dead_ends = 0
         self.first_dead_end = ""
         self.too_deep = False
-        self.iterations = 0
 
     def run(self) -> PlanResult:
         limits = self.limits
-        state: _State | None = _State(self.problem, limits)
-        assert state is not None
-        state.stack = [_Entry(state.goal, None, None, True)]
-        root = state.goal
+        root = self.problem.goal
         deadline = None if limits.max_seconds is None else time.monotonic() + limits.max_seconds
+        state: _State | None = _State(self.problem, limits)
         while True:
             if self.iterations >= limits.max_iterations:
-                return self.give_up(
-                    state, root, f"gave up after {limits.max_iterations} goal-stack cycles"
-                )
+                why = f"gave up after {limits.max_iterations} goal-stack cycles"
+                return self.give_up(state, root, why)
             if deadline is not None and time.monotonic() >= deadline:
-                return self.give_up(
-                    state,
-                    root,
-                    f"gave up after {limits.max_seconds:g} seconds"
-                    f" ({self.iterations} goal-stack cycles)",
+                why = (
+                    f"gave up after {limits.max_seconds:g} s ({self.iterations} goal-stack cycles)"
                 )
-            self.iterations += 1
+                return self.give_up(state, root, why)
             if state is None:  # backtrack: the next alternative of the latest choice point
                 if not self.choices:
                     return self.exhausted(root)
@@ -156,15 +233,25 @@ class _Search:
                 if not choice.pending:
                     self.choices.pop()
                     continue
-                state = choice.snapshot.fork()
+                self.iterations += 1
+                state = choice.snapshot.resume()
                 state = self.attempt(state, choice.pending.popleft()(state))
                 continue
             if not state.stack:
                 goal = resolve_condition(state.goal, state.bindings)
-                return self.result(PlanStatus.SOLVED, goal, state)
+                return PlanResult(
+                    PlanStatus.SOLVED,
+                    BacktrackingPlanner.name,
+                    goal,
+                    tuple(state.steps),
+                    iterations=self.iterations,
+                )
+            self.iterations += 1
             key = _state_key(state)
             if key in self.seen:
-                state = self.attempt(state, "a planning state was met again (2.3.4: cycling)")
+                state = self.attempt(
+                    state, "the world model and goal stack are as before: cycling (2.3.4)"
+                )
                 continue
             self.seen.add(key)
             state = self.attempt(state, self.cycle(state))
@@ -178,17 +265,14 @@ class _Search:
             self.first_dead_end = f"step {len(state.steps) + 1}: {dead_end}"
         return None
 
-    def branch(self, state: _State, alternatives: list[Alternative]) -> str | None:
+    def branch(self, s: _State, alternatives: list[Alternative]) -> str | None:
         """Open a choice point and take its first alternative."""
         if len(alternatives) > 1:
-            self.choices.append(_Choice(state.fork(), deque(alternatives[1:])))
-        return alternatives[0](state)
-
-    # One goal-stack cycle (2.3, B)
+            self.choices.append(_Choice(_Snapshot.of(s), deque(alternatives[1:])))
+        return alternatives[0](s)
 
     def cycle(self, s: _State) -> str | None:
-        entry = s.stack[-1]
-        c = entry.condition
+        c = s.stack[-1].condition
         if c in s.world:
             return self.true(s)
         options = list(matches(s.world, c, s.unifier, s.bindings))  # 2.3.1, in world order
@@ -203,32 +287,31 @@ class _Search:
     def true(self, s: _State) -> str | None:
         """B.1: the top goal is true."""
         entry = s.stack[-1]
-        owner = entry.owner
-        if owner is None or not entry.last:  # B.1.b
+        push = entry.push
+        if push is None or not entry.last:  # B.1.b
             s.stack.pop()
             return None
-        for p in owner.preconditions:  # B.1.a.1
+        for p in push.use.preconditions:  # B.1.a.1
             if not s.holds(p):
-                return self.undone(s, entry, owner)
-        return self.apply(owner, True, s)
+                return self.undone(s, entry, push)
+        return self.apply(push.use, True, s)
 
-    def undone(self, s: _State, entry: _Entry, owner: OperatorUse) -> str | None:
-        """2.3.4: preconditions of ``owner`` met earlier became false while achieving the rest."""
-        pre = owner.preconditions
-        push = entry.push
-        order = push.order if push is not None else tuple(range(len(pre)))
-        false = [i for i in order if satisfy(s.world, pre[i], s.unifier, s.bindings) is None]
-        if push is not None and push.choice is not None:  # achieve the undone ones last
-            later = tuple(i for i in order if i not in false) + tuple(false)
-            choice = push.choice
+    def undone(self, s: _State, entry: _Entry, push: _Push) -> str | None:
+        """2.3.4: preconditions met earlier became false while the rest were achieved."""
+        pre = push.use.preconditions
+        false = [i for i in push.order if satisfy(s.world, pre[i], s.unifier, s.bindings) is None]
+        choice = push.choice
+        if choice is not None:  # later: the undone ones achieved after the others
+            later = tuple(i for i in push.order if i not in false) + tuple(false)
             if later not in choice.orders:
                 choice.orders.add(later)
-                choice.pending.append(partial(self.push, owner, later, choice))
-        s.stack.pop()  # re-achieve the undone ones, then verify the operator again
-        s.stack.append(_Entry(entry.condition, owner, entry.parent, True, push=push))
+                choice.pending.append(partial(self.push, push.use, later, choice))
+        stack = s.stack  # now: re-achieve the undone ones, then verify the operator again
+        stack.pop()
+        stack.append(_entry(stack, entry.condition, push, entry.parent, True))
         for i in reversed(false):
             condition = resolve_condition(pre[i], s.bindings)
-            s.stack.append(_Entry(condition, owner, entry.parent, False, push=push))
+            stack.append(_entry(stack, condition, push, entry.parent, False))
         return None
 
     def apply(self, use: OperatorUse, pop: bool, s: _State) -> str | None:
@@ -268,66 +351,72 @@ class _Search:
             needed = f" (a precondition of {s.header(entry.owner)})" if entry.owner else ""
             return f"no operator has an ADD LIST condition matching the goal {goal}{needed}"
         if len(candidates) > 1:  # B.2.c, 2.3.6: highest PD, then PA, then file order
-            keys = {}
+            rank: dict[int, tuple[float, float]] = {}
             for c in candidates:
                 m = score(c, s.world, s.unifier, s.bindings, s.problem.difficulties)
-                keys[id(c)] = (-m.percent_difficult, -m.percent_achieved)
-            candidates.sort(key=lambda c: keys[id(c)])
+                rank[id(c)] = (-m.percent_difficult, -m.percent_achieved)
+            candidates.sort(key=lambda c: rank[id(c)])  # stable: file order breaks ties
         return self.branch(s, [partial(self.choose, c) for c in candidates])
 
     def choose(self, candidate: Candidate, s: _State) -> str | None:
         """B.2.d-e: instantiate the operator to the goal and push its preconditions."""
         s.bindings.update(candidate.bindings)
         use = candidate.use
-        s.stack[-1] = replace(s.stack[-1], chosen=use)
+        stack = s.stack
+        top = stack.pop()
+        stack.append(_entry(stack, top.condition, top.push, top.parent, top.last, use))
         n = len(use.preconditions)
         if not n:  # applied at once, as by goalstack
             return self.apply(use, False, s)
         order = tuple(range(n))
         choice = None
-        if n > 1:  # its alternatives come from 2.3.4's case, as it arises
-            choice = _Choice(s.fork(), deque(), {order})
+        if n > 1:  # other orders are added by 2.3.4's case, as it arises
+            choice = _Choice(_Snapshot.of(s), deque(), {order})
             self.choices.append(choice)
         return self.push(use, order, choice, s)
 
     def push(
         self, use: OperatorUse, order: tuple[int, ...], choice: _Choice | None, s: _State
     ) -> str | None:
-        """B.2.e: push the preconditions, the first of ``order`` on top."""
-        goal = s.stack[-1]
-        push = _Push(order, choice)
+        """B.2.e: push the preconditions in ``order``, its first on top."""
+        stack = s.stack
+        goal = stack[-1]
+        lists = (use.header, *use.preconditions, *use.add_list, *use.delete_list)
+        use_key = hash((use.operator.index, lists)) if all(map(_is_fixed, lists)) else None
+        push = _Push(use, order, choice, use_key)
         pre = use.preconditions
         last = len(order) - 1
         for k in range(last, -1, -1):
             condition = resolve_condition(pre[order[k]], s.bindings)
-            s.stack.append(_Entry(condition, use, goal, k == last, push=push))
+            stack.append(_entry(stack, condition, push, goal, k == last))
         return None
 
-    # Results
-
-    def result(
-        self, status: PlanStatus, goal: Condition, s: _State | None, reason: str = ""
-    ) -> PlanResult:
-        steps = tuple(s.steps) if s is not None else ()
-        return PlanResult(status, BacktrackingPlanner.name, goal, steps, reason, self.iterations)
-
     def give_up(self, s: _State | None, root: Condition, why: str) -> PlanResult:
-        reason = f"{why} ({self.dead_ends} dead ends backtracked from) without a plan for {root}"
-        return self.result(PlanStatus.LIMIT, root, s, reason)
+        reason = f"{why} and {self.dead_ends} dead ends, without a plan for {root}"
+        steps = tuple(s.steps) if s is not None else ()
+        return PlanResult(
+            PlanStatus.LIMIT, BacktrackingPlanner.name, root, steps, reason, self.iterations
+        )
 
     def exhausted(self, root: Condition) -> PlanResult:
         tried = (
             f"after {self.iterations} goal-stack cycles and {self.dead_ends} dead ends;"
             f" the first: {self.first_dead_end}"
         )
+        status = PlanStatus.NO_PLAN
+        reason = f"no plan achieves {root}: every alternative was tried (2.3.4) {tried}"
         if self.too_deep:
+            status = PlanStatus.LIMIT
             reason = (
-                f"no plan for {root} was found where the goal stack stays within"
-                f" {self.limits.max_depth} goals (Limits.max_depth), {tried}"
+                f"no plan for {root} keeps the goal stack within {self.limits.max_depth} goals"
+                f" (Limits.max_depth) {tried}"
             )
-            return self.result(PlanStatus.LIMIT, root, None, reason)
-        reason = f"no plan achieves {root}: every alternative was tried (2.3.4), {tried}"
-        return self.result(PlanStatus.NO_PLAN, root, None, reason)
+        return PlanResult(status, BacktrackingPlanner.name, root, (), reason, self.iterations)
+
+
+def _is_fixed(c: Condition) -> bool:
+    """True when no parameter of ``c`` is a variable."""
+    return all(type(a) is str or a is Wildcard.ANY for a in c.args)
 
 
 def _free_typed(use: OperatorUse, s: _State) -> Variable | None:
@@ -355,17 +444,24 @@ def _recurrence(s: _State, entry: _Entry) -> str:
 
 
 def _state_key(s: _State) -> int:
-    """A hash of the planning state: world model and goal stack, variables renamed canonically.
+    """The hash of a planning state: the world model and the goal stack, resolved.
 
-    Each entry contributes its resolved goal, whether it is the last precondition, whether an
-    operator was chosen for it, its operator use (resolved) and where its parent is.
+    Each entry counts with its goal, whether it is its operator's last precondition, whether
+    an operator was chosen for it, its operator use and where its parent is. Variables are
+    numbered in order of appearance, so states that differ only in the names that renaming
+    apart gave them (2.3.7) are one. Below the topmost entry with a ``prefix``, nothing has
+    to be looked at again.
     """
+    stack = s.stack
+    j = len(stack)
+    while j and stack[j - 1].prefix is None:
+        j -= 1
     names: dict[Variable, int] = {}
     bindings = s.bindings
 
     def canon(c: Condition) -> object:
         c = resolve_condition(c, bindings)
-        if all(type(a) is str or a is Wildcard.ANY for a in c.args):
+        if _is_fixed(c):
             return c
         args = tuple(
             (names.setdefault(a.variable, len(names)), a.variable.type, a.suffix)
@@ -376,17 +472,18 @@ def _state_key(s: _State) -> int:
         return (c.name, args)
 
     uses: dict[int, object] = {}
-    position: dict[int, int] = {}
-    entries = []
-    for i, e in enumerate(s.stack):
-        position[id(e)] = i
-        owner = e.owner
-        use_key = None
-        if owner is not None:
-            use_key = uses.get(id(owner))
+    entries: list[object] = [s.world_hash, stack[j - 1].prefix if j else 0]
+    for e in stack[j:]:
+        push = e.push
+        use_key: object = None
+        if push is not None:
+            use_key = push.use_key
             if use_key is None:
-                lists = (owner.header, *owner.preconditions, *owner.add_list, *owner.delete_list)
-                use_key = uses[id(owner)] = (owner.operator.index, tuple(map(canon, lists)))
-        parent = -1 if e.parent is None else position.get(id(e.parent), -2)
-        entries.append((canon(e.condition), e.last, e.chosen is not None, use_key, parent))
-    return hash((s.world.snapshot(), tuple(entries)))
+                use_key = uses.get(id(push.use))
+                if use_key is None:
+                    u = push.use
+                    lists = (u.header, *u.preconditions, *u.add_list, *u.delete_list)
+                    use_key = uses[id(u)] = (u.operator.index, tuple(map(canon, lists)))
+        where = -1 if e.parent is None else e.parent.depth
+        entries.append((canon(e.condition), e.last, e.chosen is not None, use_key, where))
+    return hash(tuple(entries))

@@ -156,7 +156,7 @@ class _Run:
                                 f" be applied: its precondition {self.show(p)} was met but"
                                 f" became false while achieving {self.show(entry.condition)};"
                                 " this needs backtracking (2.3.4), which the goalstack"
-                                " planner does not do (try --planner search)",
+                                " planner does not do (try --planner backtrack or search)",
                                 iterations,
                             )
                     failure = self.apply(owner)
