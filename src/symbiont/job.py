@@ -53,6 +53,7 @@ _KEYS = {
     "difficulties",
     "task_tree",
     "durations",
+    "resources",
 }
 
 
@@ -70,6 +71,8 @@ class JobInputs:
     groupings: tuple[Grouping, ...] = ()
     durations: tuple[tuple[str, float], ...] = ()
     """Expected seconds per action, by operator name (``[durations]``)."""
+    resources: Path | None = None
+    """The resources file: who can do the job's subtasks, and how well (the DTA's input)."""
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
     goal_verbatim: bool = True
@@ -157,6 +160,7 @@ def read_job_file(path: Path) -> JobInputs:
         difficulties=file("difficulties"),
         groupings=_groupings(data.get("task_tree", {}), keys),
         durations=_durations(data.get("durations", {}), keys),
+        resources=file("resources"),
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
     )
