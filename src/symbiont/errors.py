@@ -3,16 +3,23 @@
 One root, subclasses that carry where the problem is::
 
     SymbiontError
-    └── InputError              bad user input; str() is 'FILE:LINE:COL: message'
-        ├── RuleSyntaxError     the action operator rules (2.2.1)
-        ├── ConditionSyntaxError  environmental state (2.2.3) and goal (2.2.2)
-        ├── TypesSyntaxError    object types (2.2.4)
-        ├── DifficultiesSyntaxError  condition difficulties (2.2.5)
-        └── JobFileError        job.toml and the files it names
+    ├── InputError              bad user input; str() is 'FILE:LINE:COL: message'
+    │   ├── RuleSyntaxError     the action operator rules (2.2.1)
+    │   ├── ConditionSyntaxError  environmental state (2.2.3) and goal (2.2.2)
+    │   ├── TypesSyntaxError    object types (2.2.4)
+    │   ├── DifficultiesSyntaxError  condition difficulties (2.2.5)
+    │   ├── JobFileError        job.toml and the files it names
+    │   └── ResourcesError      the resources file: the DTA's capability parameters
+    ├── BusError                the message bus, clocks, event logs (symbiont.bus.errors)
+    ├── CapabilityError         a resource or capability built in code with impossible
+    │                           values (also a ValueError); files raise ResourcesError
+    └── AllocationError         no allocation meets the constraints (cannot, must,
+                                overrides); carries the subtask
 
 Planning failures are not exceptions: planners return a result object
 (``symbiont.planning.problem.PlanResult``) whose ``reason`` says what went wrong.
-The CLI prints an ``InputError`` as its one line and exits with status 2.
+The CLI prints an ``InputError`` or ``AllocationError`` as its one line and exits with
+status 2.
 """
 
 from __future__ import annotations
@@ -51,3 +58,25 @@ class DifficultiesSyntaxError(InputError):
 
 class JobFileError(InputError):
     """job.toml is malformed or names a file that cannot be read."""
+
+
+class ResourcesError(InputError):
+    """The resources file (who may do a job's subtasks, and how well) is malformed."""
+
+
+class CapabilityError(SymbiontError, ValueError):
+    """A ``Capability``, ``Resource`` or ``Resources`` value that cannot be: a duration that
+    is not positive, a probability outside (0, 1], an action both cannot and must."""
+
+
+class AllocationError(SymbiontError):
+    """No allocation of the task tree meets the constraints: a subtask that no resource may
+    do, contradictory ``must`` entries, or an override naming an unknown subtask or resource.
+
+    ``subtask`` is the id of the subtask concerned, when there is one.
+    """
+
+    def __init__(self, message: str, subtask: int | None = None) -> None:
+        self.message = message
+        self.subtask = subtask
+        super().__init__(message)

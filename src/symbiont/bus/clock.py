@@ -1,0 +1,83 @@
+"""The clock a run keeps time by: virtual by default, real (scaled) to watch a run.
+
+Every message's ``time_s`` is read from the run's ``Clock``: seconds of job time since the
+run began. The executive waits for a subtask to end with ``advance_to(its end)``: a
+``VirtualClock`` jumps there at once, so a whole job runs in a fraction of a second; a
+``RealClock`` sleeps until the wall clock, scaled by ``speed``, reaches it. The clock is
+passed explicitly, like the bus.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Protocol
+
+from symbiont.bus.errors import ClockError
+
+
+class Clock(Protocol):
+    """Job time in seconds since the run began."""
+
+    def now(self) -> float:
+        """The current job time."""
+        ...
+
+    def advance_to(self, t: float) -> None:
+        """Return once the job time is at least ``t``."""
+        ...
+
+
+class VirtualClock:
+    """Time that moves only when told to: the simulator's clock, reproducible."""
+
+    def __init__(self, start: float = 0.0) -> None:
+        _check_time(start)
+        self._now = float(start)
+
+    def now(self) -> float:
+        return self._now
+
+    def advance_to(self, t: float) -> None:
+        """Jump to ``t``; going backwards is a ``ClockError``."""
+        _check_time(t)
+        if t < self._now:
+            raise ClockError(f"virtual clock at {self._now} s cannot go back to {t} s")
+        self._now = float(t)
+
+
+class RealClock:
+    """Wall-clock time since construction, times ``speed`` (2.0 runs a job twice as fast).
+
+    ``monotonic`` and ``sleep`` are the time sources, replaceable in tests.
+    """
+
+    def __init__(
+        self,
+        speed: float = 1.0,
+        *,
+        monotonic: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        if not (math.isfinite(speed) and speed > 0):
+            raise ClockError(f"a real clock's speed must be a number > 0, not {speed!r}")
+        self.speed = speed
+        self._monotonic = monotonic
+        self._sleep = sleep
+        self._start = monotonic()
+
+    def now(self) -> float:
+        return (self._monotonic() - self._start) * self.speed
+
+    def advance_to(self, t: float) -> None:
+        """Sleep until job time ``t``; at once if it has passed (real time never waits)."""
+        _check_time(t)
+        delay = (t - self.now()) / self.speed
+        if delay > 0:
+            self._sleep(delay)
+
+
+def _check_time(t: float) -> None:
+    if not math.isfinite(t):
+        raise ClockError(f"a clock time must be a finite number of seconds, not {t!r}")
