@@ -19,6 +19,8 @@ from pathlib import Path
 
 from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
 from symbiont.interface import render
+from symbiont.interface.allocate_command import add_allocate_command, run_allocate
+from symbiont.interface.pddl_commands import PDDL_COMMANDS, add_pddl_commands
 from symbiont.job import Job, JobInputs, load_job, override, read_job_file
 from symbiont.language.lexer import Source
 from symbiont.language.lint import lint_rules
@@ -80,6 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="load a job's inputs and warn about suspicious rules")
     _add_job_arguments(check)
+    add_allocate_command(sub)
+    add_pddl_commands(sub)
     return parser
 
 
@@ -200,6 +204,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _plan(args)
         if args.command == "validate":
             return _validate(args)
+        if args.command == "allocate":
+            return run_allocate(args)
+        if args.command in PDDL_COMMANDS:
+            return PDDL_COMMANDS[args.command](args)
         return _check(args)
     except SymbiontError as e:
         print(e, file=sys.stderr)

@@ -6,10 +6,12 @@ from symbiont.planning.backtracking import BacktrackingPlanner
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.problem import Planner
 from symbiont.planning.search import OptimalPlanner, SearchPlanner
+from symbiont.pddl.fast_downward import FD_PLANNERS
 
 PLANNERS: dict[str, Planner] = {
     GoalStackPlanner.name: GoalStackPlanner(),
     BacktrackingPlanner.name: BacktrackingPlanner(),
     SearchPlanner.name: SearchPlanner(),
     OptimalPlanner.name: OptimalPlanner(),
+    **FD_PLANNERS,
 }

@@ -1,0 +1,165 @@
+"""Fast Downward as a Job Planner, through the PDDL export.
+
+Program flow of ``FastDownwardPlanner.plan``: ground the job (``grounding.ground``), export the
+ground task (``export.export_task``) into a temporary folder, run Fast Downward's driver on it as
+a subprocess in that folder with ``Limits.max_seconds`` as its timeout (the whole process group
+is killed when it runs out), then read the plan file back through the export's names into the
+ground actions' ``PlanStep``s -- so the EMT and the task tree are built as for any planner.
+Fast Downward's exit code becomes the result's status and reason.
+
+Fast Downward comes with the ``up-fast-downward`` wheel (the ``fd`` extra). Its driver script is
+found with ``importlib.util.find_spec``; the package itself is not imported (it needs
+unified-planning). Without it, ``plan`` returns ``no-plan`` with the reason saying how to install.
+
+Fast Downward plans with unit costs here: the export is STRIPS, without the job's durations.
+``Limits.max_iterations`` and ``max_depth`` do not apply.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from symbiont.language.lexer import Source
+from symbiont.pddl.errors import PddlError
+from symbiont.pddl.export import PddlExport, export_task
+from symbiont.pddl.files import write_pddl
+from symbiont.pddl.plans import read_plan
+from symbiont.planning.grounding import GroundingError, ground
+from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
+
+NOT_INSTALLED = "Fast Downward is not installed: pip install 'symbiont[fd]'"
+PLAN_FILE = "plan"
+
+_FAILURES: dict[int, tuple[PlanStatus, str]] = {
+    10: (PlanStatus.NO_PLAN, "Fast Downward's translator proved the task unsolvable"),
+    11: (PlanStatus.NO_PLAN, "Fast Downward's search proved the task unsolvable"),
+    12: (PlanStatus.NO_PLAN, "Fast Downward's incomplete search ended without a plan"),
+    13: (PlanStatus.NO_PLAN, "Fast Downward found no plan within its cost bound"),
+    20: (PlanStatus.LIMIT, "Fast Downward's translator ran out of memory"),
+    21: (PlanStatus.LIMIT, "Fast Downward's translator ran out of time"),
+    22: (PlanStatus.LIMIT, "Fast Downward's search ran out of memory"),
+    23: (PlanStatus.LIMIT, "Fast Downward's search ran out of time"),
+    24: (PlanStatus.LIMIT, "Fast Downward's search ran out of memory and time"),
+}
+"""Fast Downward's exit codes (driver/returncodes.py) that mean "no plan"; 1-3 are a plan found
+before running out of memory or time, 30-37 errors."""
+
+
+def fast_downward_script() -> Path | None:
+    """The ``fast-downward.py`` driver of the installed ``up-fast-downward``, or ``None``."""
+    spec = importlib.util.find_spec("up_fast_downward")
+    for location in (spec.submodule_search_locations or []) if spec else []:
+        script = Path(location) / "downward" / "fast-downward.py"
+        if script.is_file():
+            return script
+    return None
+
+
+def fast_downward_available() -> bool:
+    return fast_downward_script() is not None
+
+
+class FastDownwardPlanner:
+    """A ``Planner`` that runs Fast Downward with an alias or a search configuration."""
+
+    def __init__(self, name: str, alias: str | None = None, search: str | None = None) -> None:
+        self.name = name
+        self.driver_options = ("--alias", alias) if alias else ()
+        self.search_options = ("--search", search) if search else ()
+
+    def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
+        limits = limits or Limits()
+        start = time.perf_counter()
+        script = fast_downward_script()
+        if script is None:
+            return self._result(problem, PlanStatus.NO_PLAN, NOT_INSTALLED)
+        try:
+            task = ground(problem, costs=problem.cost_of())
+        except GroundingError as e:
+            return self._result(problem, PlanStatus.LIMIT, str(e))
+        export = export_task(task, problem)
+        with tempfile.TemporaryDirectory(prefix="symbiont-fd-") as tmp:
+            folder = Path(tmp)
+            domain, pddl_problem, _ = write_pddl(export, folder)
+            command = [
+                sys.executable,
+                str(script),
+                "--plan-file",
+                PLAN_FILE,
+                *self.driver_options,
+                domain.name,
+                pddl_problem.name,
+                *self.search_options,
+            ]
+            timeout = None
+            if limits.max_seconds is not None:
+                timeout = limits.max_seconds - (time.perf_counter() - start)
+                if timeout <= 0:
+                    return self._timeout(problem, limits.max_seconds)
+            run = _run(command, folder, timeout)
+            if run is None:
+                return self._timeout(problem, limits.max_seconds or 0.0)
+            code, output = run
+            if code in (0, 1, 2, 3):
+                return self._read(problem, export, folder)
+            if code in _FAILURES:
+                status, why = _FAILURES[code]
+                return self._result(problem, status, f"{why} (exit {code})")
+            last = next((ln for ln in reversed(output.splitlines()) if ln.strip()), "")
+            how = f"was stopped by signal {-code}" if code < 0 else f"failed (exit {code})"
+            return self._result(problem, PlanStatus.NO_PLAN, f"Fast Downward {how}: {last}")
+
+    def _read(self, problem: PlanningProblem, export: PddlExport, folder: Path) -> PlanResult:
+        numbered = sorted(
+            (p for p in folder.glob(f"{PLAN_FILE}.*") if p.suffix[1:].isdigit()),
+            key=lambda p: int(p.suffix[1:]),
+        )
+        plans = [p for p in (folder / PLAN_FILE, *numbered) if p.is_file()]
+        if not plans:
+            return self._result(problem, PlanStatus.NO_PLAN, "Fast Downward wrote no plan file")
+        try:
+            actions = read_plan(Source.read(plans[-1], PddlError), export.names)
+        except PddlError as e:
+            return self._result(
+                problem, PlanStatus.NO_PLAN, f"cannot read Fast Downward's plan: {e}"
+            )
+        steps = tuple(a.step for a in actions if a.step is not None)
+        return PlanResult(PlanStatus.SOLVED, self.name, problem.goal, steps)
+
+    def _timeout(self, problem: PlanningProblem, seconds: float) -> PlanResult:
+        return self._result(problem, PlanStatus.LIMIT, f"gave up after {seconds:g} s (timeout)")
+
+    def _result(self, problem: PlanningProblem, status: PlanStatus, reason: str) -> PlanResult:
+        return PlanResult(status, self.name, problem.goal, (), reason)
+
+
+def _run(command: list[str], folder: Path, timeout: float | None) -> tuple[int, str] | None:
+    """Exit code and output of ``command`` run in ``folder``; ``None`` when it timed out."""
+    with subprocess.Popen(
+        command,
+        cwd=folder,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,  # its own process group: the translator and search die with it
+    ) as proc:
+        try:
+            output, _ = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+            return None
+        return proc.returncode, output
+
+
+FD_PLANNERS: dict[str, FastDownwardPlanner] = {
+    "fd": FastDownwardPlanner("fd", alias="lama-first"),
+    "fd-optimal": FastDownwardPlanner("fd-optimal", search="astar(lmcut())"),
+}
