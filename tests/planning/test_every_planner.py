@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import EXAMPLES, load_example
 from symbiont.planning.problem import Limits, PlanStatus
 from symbiont.planning.registry import PLANNERS
 from symbiont.planning.validate import validate_plan
+
+from conftest import EXAMPLES, load_example
 
 EXAMPLE_NAMES = sorted(p.name for p in EXAMPLES.iterdir() if (p / "job.toml").is_file())
 EXPECTED_FAILURES = {

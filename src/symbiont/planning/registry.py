@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+from symbiont.pddl.fast_downward import FD_PLANNERS
 from symbiont.planning.backtracking import BacktrackingPlanner
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.problem import Planner
 from symbiont.planning.search import OptimalPlanner, SearchPlanner
-from symbiont.pddl.fast_downward import FD_PLANNERS
 
 PLANNERS: dict[str, Planner] = {
     GoalStackPlanner.name: GoalStackPlanner(),
