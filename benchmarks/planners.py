@@ -116,15 +116,11 @@ def run_fd(name: str, domain: Path, problem: Path, config: list[str], timeout: f
     if script is None:
         return Run("", name, "missing", 0.0, 0.0, None, "pip install 'symbiont[fd]'")
     plan = work / f"{name}.plan"
-    cmd = [
-        sys.executable,
-        str(script),
-        "--plan-file",
-        str(plan),
-        *config,
-        str(domain),
-        str(problem),
-    ]
+    # driver options (--alias) come before the input files, component options after them
+    driver = config if config[:1] == ["--alias"] else []
+    component = [] if driver else config
+    cmd = [sys.executable, str(script), "--plan-file", str(plan), *driver]
+    cmd += [str(domain), str(problem), *component]
     status, seconds, peak, last = run_process(cmd, timeout, cwd=work)
     length = plan_lines(plan) if status == 0 else None
     state = "solved" if length is not None else ("timeout" if status is None else f"exit {status}")

@@ -17,13 +17,8 @@ import json
 import shutil
 import sys
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
-from rich import box
-from rich.console import Console, OverflowMethod
-from rich.table import Table
-
-from symbiont.allocation.allocator import Allocation, allocate
 from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
 from symbiont.allocation.resources import Resources, read_resources
 from symbiont.errors import AllocationError, JobFileError
@@ -31,6 +26,11 @@ from symbiont.job import Job
 from symbiont.planning.problem import Limits
 from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import TaskTree, build_task_tree
+
+if TYPE_CHECKING:
+    from rich.console import OverflowMethod
+
+    from symbiont.allocation.allocator import Allocation
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
@@ -69,6 +69,7 @@ def _override(text: str) -> tuple[int, str]:
 
 
 def run_allocate(args: argparse.Namespace) -> int:
+    from symbiont.allocation.allocator import allocate
     from symbiont.interface.cli import EXIT_NO_PLAN, EXIT_OK, _job  # cli imports this module
 
     job = _job(args)
@@ -145,6 +146,10 @@ def allocation_json(allocation: Allocation, tree: TaskTree, resources: Resources
 def allocation_text(allocation: Allocation, tree: TaskTree, width: int | None = None) -> str:
     """The allocation table and its summary; ``width`` folds long cells (a terminal's width),
     ``None`` keeps one line per subtask, for pipes and files."""
+    from rich import box  # rich loads only for what it draws
+    from rich.console import Console
+    from rich.table import Table
+
     table = Table(
         title=f"{tree.job}: allocation by {allocation.policy}",
         box=box.SIMPLE_HEAD,

@@ -14,10 +14,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
-from symbiont.pddl.export import export_pddl
-from symbiont.pddl.files import write_job, write_pddl
-from symbiont.pddl.importer import read_pddl
-
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
 
@@ -39,6 +35,8 @@ def add_pddl_commands(subparsers: argparse._SubParsersAction[Parser]) -> None:
 
 def _export(args: argparse.Namespace) -> int:
     from symbiont.interface.cli import EXIT_OK, _job
+    from symbiont.pddl.export import export_pddl  # the pddl package loads only when needed
+    from symbiont.pddl.files import write_pddl
 
     job = _job(args)
     export = export_pddl(job.problem, job.name)
@@ -53,6 +51,8 @@ def _export(args: argparse.Namespace) -> int:
 
 def _import(args: argparse.Namespace) -> int:
     from symbiont.interface.cli import EXIT_OK
+    from symbiont.pddl.files import write_job
+    from symbiont.pddl.importer import read_pddl
 
     job = read_pddl(args.domain, args.problem)
     folder = write_job(job, args.outdir)

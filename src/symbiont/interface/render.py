@@ -10,9 +10,6 @@ import io
 from collections.abc import Iterable
 from typing import Any
 
-from rich.console import Console
-from rich.tree import Tree
-
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
 from symbiont.planning.problem import PlanResult
@@ -50,6 +47,9 @@ def emt_text(emt: ExecutionMonitoringTable) -> str:
 
 def tree_text(tree: TaskTree, width: int = 100) -> str:
     """Fig. 2: the job, its subtasks and their elemental sub-subtasks."""
+    from rich.console import Console  # rich loads only for what it draws
+    from rich.tree import Tree
+
     root = Tree(f"Job: {tree.job}")
     for s in tree.subtasks:
         if len(s.elements) == 1:

@@ -25,14 +25,15 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from symbiont.language.lexer import Source
 from symbiont.pddl.errors import PddlError
-from symbiont.pddl.export import PddlExport, export_task
-from symbiont.pddl.files import write_pddl
-from symbiont.pddl.plans import read_plan
 from symbiont.planning.grounding import GroundingError, ground
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
+
+if TYPE_CHECKING:
+    from symbiont.pddl.export import PddlExport
 
 NOT_INSTALLED = "Fast Downward is not installed: pip install 'symbiont[fd]'"
 PLAN_FILE = "plan"
@@ -75,6 +76,9 @@ class FastDownwardPlanner:
         self.search_options = ("--search", search) if search else ()
 
     def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
+        from symbiont.pddl.export import export_task  # the pddl package loads only when run
+        from symbiont.pddl.files import write_pddl
+
         limits = limits or Limits()
         start = time.perf_counter()
         script = fast_downward_script()
@@ -117,6 +121,8 @@ class FastDownwardPlanner:
             return self._result(problem, PlanStatus.NO_PLAN, f"Fast Downward {how}: {last}")
 
     def _read(self, problem: PlanningProblem, export: PddlExport, folder: Path) -> PlanResult:
+        from symbiont.pddl.plans import read_plan
+
         numbered = sorted(
             (p for p in folder.glob(f"{PLAN_FILE}.*") if p.suffix[1:].isdigit()),
             key=lambda p: int(p.suffix[1:]),
