@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(BIN)/symbiont plan examples/cranfield
+	$(BIN)/symbiont run examples/cranfield --approve --gantt runs/cranfield-gantt.png --report runs/cranfield-report.json
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -21,6 +21,7 @@ from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
 from symbiont.interface import render
 from symbiont.interface.allocate_command import add_allocate_command, run_allocate
 from symbiont.interface.pddl_commands import PDDL_COMMANDS, add_pddl_commands
+from symbiont.interface.run_command import add_run_command, run_run
 from symbiont.job import Job, JobInputs, load_job, override, read_job_file
 from symbiont.language.lexer import Source
 from symbiont.language.lint import lint_rules
@@ -84,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_job_arguments(check)
     add_allocate_command(sub)
     add_pddl_commands(sub)
+    add_run_command(sub)
     return parser
 
 
@@ -206,6 +208,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _validate(args)
         if args.command == "allocate":
             return run_allocate(args)
+        if args.command == "run":
+            return run_run(args)
         if args.command in PDDL_COMMANDS:
             return PDDL_COMMANDS[args.command](args)
         return _check(args)

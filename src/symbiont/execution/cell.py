@@ -1,0 +1,156 @@
+"""The simulated cell: a discrete-event scheduler, the true world, and simulated resources.
+
+The hardware stands behind small interfaces with a simulator beside them (STYLE): a
+``Resource`` performs a dispatched subtask and reports on the bus; ``SimulatedResource``
+draws each attempt's duration from the resource's capability parameters (normal, mean and
+spread, seeded) and its success from the probability of success, and retries a failed
+attempt, as the DTA's expected times assume. ``SimulatedWorld`` holds the true state of the
+cell -- what later fault injection changes and simulated sensors read; it is not the world
+model, which the modules keep from what they are told.
+
+Time is virtual by default: ``Scheduler`` runs timed events in order, jumping the clock from
+one to the next, so a whole job takes milliseconds; with a ``RealClock`` it waits for each.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import random
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+from symbiont.allocation.resources import Capability, Resource
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.clock import Clock
+from symbiont.bus.messages import Dispatch, SubtaskCompleted, SubtaskStarted
+from symbiont.language.terms import Condition
+from symbiont.planning.steps import apply_lists
+from symbiont.planning.world import WorldModel
+
+
+class Scheduler:
+    """Timed callbacks over one clock; the bus is drained before each next event."""
+
+    def __init__(self, clock: Clock, bus: InProcessBus) -> None:
+        self.clock = clock
+        self.bus = bus
+        self._queue: list[tuple[float, int, Callable[[], None]]] = []
+        self._order = itertools.count()
+
+    def at(self, t: float, callback: Callable[[], None]) -> None:
+        heapq.heappush(self._queue, (t, next(self._order), callback))
+
+    def after(self, delay: float, callback: Callable[[], None]) -> None:
+        self.at(self.clock.now() + delay, callback)
+
+    def run(self, limit: int = 10_000_000) -> None:
+        """Deliver messages and run events until nothing is left to do."""
+        for _ in range(limit):
+            self.bus.run_until_idle()
+            if not self._queue:
+                return
+            t, _, callback = heapq.heappop(self._queue)
+            self.clock.advance_to(max(t, self.clock.now()))
+            callback()
+        raise RuntimeError(f"the simulation did not settle in {limit} events")
+
+
+class SimulatedWorld:
+    """The true state of the cell, which the subtasks change as they are done."""
+
+    def __init__(self, state: Iterable[Condition]) -> None:
+        self.true_state = WorldModel(state)
+
+    def perform(self, delete_list: Iterable[Condition], add_list: Iterable[Condition]) -> None:
+        """A subtask succeeded: its effects happen in the world (2.3.2's semantics)."""
+        apply_lists(delete_list, add_list, self.true_state)
+
+    def conditions(self) -> frozenset[str]:
+        return frozenset(str(c) for c in self.true_state)
+
+
+@dataclass(frozen=True, slots=True)
+class Attempt:
+    seconds: float
+    success: bool
+
+
+def draw_attempts(
+    capabilities: Iterable[Capability], rng: random.Random, max_attempts: int = 50
+) -> list[list[Attempt]]:
+    """For each element, its attempts until one succeeds (at most ``max_attempts``)."""
+    out = []
+    for c in capabilities:
+        attempts = []
+        for _ in range(max_attempts):
+            seconds = max(0.1 * c.mean_s, rng.gauss(c.mean_s, c.spread_s))
+            ok = rng.random() < c.p_success
+            attempts.append(Attempt(seconds, ok))
+            if ok:
+                break
+        out.append(attempts)
+    return out
+
+
+class SimulatedResource:
+    """A human or robot of the simulated cell, answering Dispatch messages for its name.
+
+    It starts at once, takes the drawn time of every attempt of every element, and reports
+    SubtaskCompleted; the world changes when the subtask is done (``on_done``).
+    """
+
+    def __init__(
+        self,
+        resource: Resource,
+        bus: InProcessBus,
+        scheduler: Scheduler,
+        rng: random.Random,
+        on_done: Callable[[Dispatch], None],
+    ) -> None:
+        self.resource = resource
+        self.bus = bus
+        self.scheduler = scheduler
+        self.rng = rng
+        self.on_done = on_done
+        bus.subscribe(Dispatch, self.handle)
+
+    @property
+    def name(self) -> str:
+        return self.resource.name
+
+    def handle(self, d: Dispatch) -> None:
+        if d.resource != self.name:
+            return
+        now = self.scheduler.clock.now()
+        self.bus.publish(SubtaskStarted(time_s=now, sender=self.name, subtask_id=d.subtask_id,
+                                        resource=self.name))  # fmt: skip
+        actions = [action_name(e) for e in d.elements]
+        attempts = draw_attempts((self.resource.capability(a) for a in actions), self.rng)
+        seconds = sum(a.seconds for element in attempts for a in element)
+        tries = sum(len(element) for element in attempts)
+        success = all(element[-1].success for element in attempts)
+        outcome = "success" if tries == len(actions) else f"success after {tries} attempts"
+        if not success:
+            outcome = "failure"
+
+        def done() -> None:
+            if success:
+                self.on_done(d)
+            self.bus.publish(
+                SubtaskCompleted(
+                    time_s=self.scheduler.clock.now(),
+                    sender=self.name,
+                    subtask_id=d.subtask_id,
+                    resource=self.name,
+                    actual_s=seconds,
+                    outcome=outcome,
+                )
+            )
+
+        self.scheduler.after(seconds, done)
+
+
+def action_name(action: str) -> str:
+    """The operator name of an action string: ``Find`` of ``Find(Casing1)``."""
+    return action.split("(", 1)[0]

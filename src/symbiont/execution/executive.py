@@ -1,0 +1,217 @@
+"""The executive: asks for the plan and its allocation, gets approval, runs the subtasks.
+
+Program flow::
+
+    start
+      request PlanRequested(goal, environmental state)    -> PlanReady | PlanFailed (abort)
+      request AllocationRequested(task tree, policy)      -> AllocationProposed
+      request ApprovalRequested(allocation)               -> AllocationApproved | Rejected (abort)
+        with overrides: request AllocationOverridden      -> AllocationProposed
+      publish WorldModelUpdated(the environmental state)  -- the log's starting point
+      for each subtask in plan order, one at a time on the one arm:
+        (after handover_s when the arm passes to another resource)
+        publish Dispatch(subtask, resource, expected time)
+        wait for SubtaskCompleted
+          success: apply its EMT ADD/DELETE lists to the world model (3.2.3),
+                   publish WorldModelUpdated
+          failure: publish JobAborted
+      the goal holds in the world model: publish JobCompleted(makespan), else JobAborted
+
+The Automated Monitor (issue 5) takes over the world-model updates and the checks; until then
+the executive keeps the world model from each subtask's EMT row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.clock import Clock
+from symbiont.bus.messages import (
+    EXECUTIVE,
+    AllocationApproved,
+    AllocationOverridden,
+    AllocationProposed,
+    AllocationRequested,
+    ApprovalRequested,
+    Assignment,
+    Dispatch,
+    JobAborted,
+    JobCompleted,
+    PlanReady,
+    PlanRequested,
+    SubtaskCompleted,
+    SubtaskData,
+    WorldModelUpdated,
+)
+from symbiont.execution.cell import Scheduler
+from symbiont.execution.convert import conditions_from, patterns_from
+from symbiont.job import Job
+from symbiont.planning.steps import apply_lists
+from symbiont.planning.unify import Unifier
+from symbiont.planning.world import WorldModel, satisfy
+
+
+@dataclass(frozen=True, slots=True)
+class ExecutiveOptions:
+    planner: str = "goalstack"
+    policy: str = ""
+    handover_s: float = 0.0
+
+
+class Executive:
+    """Drives one job through the bus (see the module docstring)."""
+
+    def __init__(
+        self,
+        bus: InProcessBus,
+        clock: Clock,
+        scheduler: Scheduler,
+        job: Job,
+        options: ExecutiveOptions,
+    ) -> None:
+        self.bus, self.clock, self.scheduler = bus, clock, scheduler
+        self.job, self.options = job, options
+        self.world = WorldModel(job.problem.state)
+        self.subtasks: tuple[SubtaskData, ...] = ()
+        self.rows: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {}
+        self.assignments: dict[int, Assignment] = {}
+        self.index = 0
+        self.holder: str | None = None
+        self.started_at = 0.0
+        self.finished = False
+        self.plan: PlanReady | None = None
+        bus.subscribe(SubtaskCompleted, self.completed)
+
+    def _now(self) -> float:
+        return self.clock.now()
+
+    def abort(self, reason: str) -> None:
+        self.finished = True
+        self.bus.publish(
+            JobAborted(time_s=self._now(), sender=EXECUTIVE, job=self.job.name, reason=reason)
+        )
+
+    def start(self) -> None:
+        now = self._now()
+        reply = self.bus.request(
+            PlanRequested(
+                time_s=now,
+                sender=EXECUTIVE,
+                job=self.job.name,
+                goal=(str(self.job.problem.goal),),
+                state=tuple(str(c) for c in self.job.problem.state),
+                planner=self.options.planner,
+            )
+        )
+        if not isinstance(reply, PlanReady):
+            self.abort(f"no plan: {getattr(reply, 'reason', reply)}")
+            return
+        self.plan = reply
+        self.subtasks = reply.task_tree.subtasks
+        # each element's EMT row, by its position in the plan
+        self.rows = {}
+        proposal = self.bus.request(
+            AllocationRequested(
+                time_s=now, sender=EXECUTIVE, task_tree=reply.task_tree, policy=self.options.policy
+            )
+        )
+        assert isinstance(proposal, AllocationProposed)
+        answer = self.bus.request(
+            ApprovalRequested(
+                time_s=now,
+                sender=EXECUTIVE,
+                assignments=proposal.assignments,
+                expected_makespan_s=proposal.expected_makespan_s,
+            )
+        )
+        if not isinstance(answer, AllocationApproved):
+            self.abort(f"the allocation was not approved: {getattr(answer, 'reason', '')}")
+            return
+        if answer.overrides:
+            proposal = self.bus.request(
+                AllocationOverridden(time_s=now, sender=EXECUTIVE, overrides=answer.overrides)
+            )
+            assert isinstance(proposal, AllocationProposed)
+        self.assignments = {a.subtask_id: a for a in proposal.assignments}
+        self.bus.publish(
+            WorldModelUpdated(
+                time_s=now,
+                sender=EXECUTIVE,
+                added=tuple(str(c) for c in self.job.problem.state),
+                deleted=(),
+            )
+        )
+        self.started_at = now
+        self.dispatch_next()
+
+    def dispatch_next(self) -> None:
+        if self.index >= len(self.subtasks):
+            self.finish()
+            return
+        subtask = self.subtasks[self.index]
+        assignment = self.assignments[subtask.id]
+        delay = 0.0
+        if self.holder is not None and assignment.resource != self.holder:
+            delay = self.options.handover_s
+        self.holder = assignment.resource
+
+        def send() -> None:
+            self.bus.publish(
+                Dispatch(
+                    time_s=self._now(),
+                    sender=EXECUTIVE,
+                    subtask_id=subtask.id,
+                    elements=subtask.elements,
+                    resource=assignment.resource,
+                    expected_s=assignment.expected_s,
+                )
+            )
+
+        self.scheduler.after(delay, send)
+
+    def completed(self, message: SubtaskCompleted) -> None:
+        if self.finished or self.index >= len(self.subtasks):
+            return
+        subtask = self.subtasks[self.index]
+        if message.subtask_id != subtask.id:
+            return
+        if message.outcome == "failure":
+            self.abort(f"subtask {subtask.id} {subtask.name} failed on {message.resource}")
+            return
+        assert self.plan is not None
+        first = sum(len(s.elements) for s in self.subtasks[: self.index])
+        added: list[str] = []
+        deleted: list[str] = []
+        for row in self.plan.emt[first : first + len(subtask.elements)]:
+            apply_lists(
+                patterns_from(row.delete, "EMT"), conditions_from(row.add, "EMT"), self.world
+            )
+            added += row.add
+            deleted += row.delete
+        self.bus.publish(
+            WorldModelUpdated(
+                time_s=self._now(),
+                sender=EXECUTIVE,
+                added=tuple(added),
+                deleted=tuple(deleted),
+                subtask_id=subtask.id,
+            )
+        )
+        self.index += 1
+        self.dispatch_next()
+
+    def finish(self) -> None:
+        goal = self.job.problem.goal
+        if satisfy(self.world, goal, Unifier(self.job.problem.types), {}) is None:
+            self.abort(f"every subtask was done but the goal {goal} does not hold")
+            return
+        self.finished = True
+        self.bus.publish(
+            JobCompleted(
+                time_s=self._now(),
+                sender=EXECUTIVE,
+                job=self.job.name,
+                makespan_s=self._now() - self.started_at,
+            )
+        )

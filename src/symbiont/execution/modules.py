@@ -1,0 +1,174 @@
+"""The Job Planner, the Dynamic Task Allocator and the human interface as bus modules.
+
+Each module talks only through messages (Section 4); its program flow is its docstring.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+from symbiont.allocation.allocator import Allocation, allocate, reallocate
+from symbiont.allocation.policies import DEFAULT_POLICY
+from symbiont.allocation.resources import Resources
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.clock import Clock
+from symbiont.bus.messages import (
+    DYNAMIC_TASK_ALLOCATOR,
+    HUMAN_INTERFACE,
+    JOB_PLANNER,
+    AllocationApproved,
+    AllocationOverridden,
+    AllocationProposed,
+    AllocationRejected,
+    AllocationRequested,
+    ApprovalRequested,
+    Override,
+    PlanFailed,
+    PlanReady,
+    PlanRequested,
+    ReallocateRequested,
+    Reply,
+)
+from symbiont.errors import SymbiontError
+from symbiont.execution.convert import (
+    assignments_data,
+    conditions_from,
+    emt_data,
+    tree_data,
+    tree_from_data,
+)
+from symbiont.job import Job
+from symbiont.planning.emt import build_emt
+from symbiont.planning.problem import Limits
+from symbiont.planning.registry import PLANNERS
+from symbiont.planning.task_tree import TaskTree, build_task_tree
+
+
+class JobPlannerModule:
+    """The Job Planner (Fig. 5).
+
+    waits for PlanRequested(goal, state, planner)
+      plans from that state with the job's rules, types and difficulties (2.3)
+      builds the EMT (2.3.3) and the task tree (2.3.8)
+      replies PlanReady(plan, EMT, task tree), or PlanFailed(reason)
+    """
+
+    def __init__(self, bus: InProcessBus, clock: Clock, job: Job, limits: Limits) -> None:
+        self.bus, self.clock, self.job, self.limits = bus, clock, job, limits
+        bus.respond(PlanRequested, self.plan)
+
+    def plan(self, request: PlanRequested) -> Reply:
+        now = self.clock.now()
+        cid = request.correlation_id
+        try:
+            state = conditions_from(request.state, "PlanRequested.state")
+        except SymbiontError as e:
+            return PlanFailed(time_s=now, sender=JOB_PLANNER, correlation_id=cid, reason=str(e))
+        problem = replace(self.job.problem, state=state)
+        planner = PLANNERS.get(request.planner or "goalstack")
+        if planner is None:
+            reason = f"no planner named {request.planner!r}"
+            return PlanFailed(time_s=now, sender=JOB_PLANNER, correlation_id=cid, reason=reason)
+        result = planner.plan(problem, self.limits)
+        if not result.solved:
+            return PlanFailed(
+                time_s=now, sender=JOB_PLANNER, correlation_id=cid, reason=result.reason
+            )
+        tree = build_task_tree(self.job.name, result.steps, self.job.groupings)
+        return PlanReady(
+            time_s=now,
+            sender=JOB_PLANNER,
+            correlation_id=cid,
+            plan=result.plan,
+            emt=emt_data(build_emt(result.steps)),
+            task_tree=tree_data(tree),
+        )
+
+
+class AllocatorModule:
+    """The Dynamic Task Allocator (Fig. 6).
+
+    waits for AllocationRequested(task tree, policy)
+      allocates every subtask by the policy; replies AllocationProposed
+    waits for AllocationOverridden(overrides) -- the human's changes before execution
+      pins them, recomputes the rest; replies AllocationProposed
+    waits for ReallocateRequested(subtask, resource) -- the human's "reallocate" (3.2.1)
+      gives the subtask to that (or the other) resource, recomputes the rest of the job
+      from the resource holding the arm; replies AllocationProposed for the rest
+    """
+
+    def __init__(self, bus: InProcessBus, clock: Clock, resources: Resources, policy: str):
+        self.bus, self.clock, self.resources = bus, clock, resources
+        self.policy = policy or DEFAULT_POLICY
+        self.tree: TaskTree | None = None
+        self.allocation: Allocation | None = None
+        self.holder: str | None = None
+        bus.respond(AllocationRequested, self.allocate)
+        bus.respond(AllocationOverridden, self.override)
+        bus.respond(ReallocateRequested, self.reallocate)
+
+    def _proposed(self, cid: str, allocation: Allocation) -> AllocationProposed:
+        self.allocation = allocation
+        return AllocationProposed(
+            time_s=self.clock.now(),
+            sender=DYNAMIC_TASK_ALLOCATOR,
+            correlation_id=cid,
+            assignments=assignments_data(allocation),
+            expected_makespan_s=allocation.expected_makespan_s,
+            policy=allocation.policy,
+        )
+
+    def allocate(self, request: AllocationRequested) -> Reply:
+        self.tree = tree_from_data(request.task_tree)
+        allocation = allocate(self.tree, self.resources, request.policy or self.policy)
+        return self._proposed(request.correlation_id, allocation)
+
+    def override(self, request: AllocationOverridden) -> Reply:
+        if self.tree is None or self.allocation is None:
+            raise SymbiontError("AllocationOverridden before any AllocationRequested")
+        overrides = {o.subtask_id: o.resource for o in request.overrides}
+        allocation = allocate(self.tree, self.resources, self.allocation.policy, overrides)
+        return self._proposed(request.correlation_id, allocation)
+
+    def reallocate(self, request: ReallocateRequested) -> Reply:
+        if self.tree is None or self.allocation is None:
+            raise SymbiontError("ReallocateRequested before any AllocationRequested")
+        current = self.allocation.assignment(request.subtask_id).resource
+        to = request.to_resource or next((r for r in self.resources.names if r != current), current)
+        allocation = reallocate(
+            self.allocation, self.tree, self.resources, request.subtask_id, to, self.holder
+        )
+        return self._proposed(request.correlation_id, allocation)
+
+
+Approver = Callable[[ApprovalRequested], tuple[bool, tuple[Override, ...]]]
+"""The human's answer to an allocation: approve or not, and any overrides."""
+
+
+class HumanInterface:
+    """The Presenter/Interpreter: the human's side of the conversation.
+
+    waits for ApprovalRequested(allocation)
+      presents it; replies AllocationApproved(overrides) or AllocationRejected
+    """
+
+    def __init__(self, bus: InProcessBus, clock: Clock, approver: Approver) -> None:
+        self.bus, self.clock, self.approver = bus, clock, approver
+        bus.respond(ApprovalRequested, self.approve)
+
+    def approve(self, request: ApprovalRequested) -> Reply:
+        ok, overrides = self.approver(request)
+        now, cid = self.clock.now(), request.correlation_id
+        if not ok:
+            return AllocationRejected(
+                time_s=now, sender=HUMAN_INTERFACE, correlation_id=cid, reason="not approved"
+            )
+        return AllocationApproved(
+            time_s=now, sender=HUMAN_INTERFACE, correlation_id=cid, overrides=overrides
+        )
+
+
+def approve_all(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:
+    """``--approve``: the human accepts every recommendation as it stands."""
+    return True, ()

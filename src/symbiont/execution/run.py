@@ -1,0 +1,221 @@
+"""One run of a job in the simulated cell: the modules wired on a bus, and what happened.
+
+``run_job`` builds an ``InProcessBus``, the Job Planner, the DTA, the human interface, the
+executive and one simulated resource per resource of the job, runs the discrete-event loop
+to the end of the job, and returns a ``RunSummary``. Every message goes to the event log
+(``runs/<time>-<job>.jsonl``), the record of the run; ``replay_world`` rebuilds the world
+model from a log.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from symbiont.allocation.resources import Resources
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.clock import Clock, VirtualClock
+from symbiont.bus.log import EventLog
+from symbiont.bus.messages import (
+    Dispatch,
+    JobAborted,
+    JobCompleted,
+    Message,
+    SubtaskCompleted,
+    SubtaskStarted,
+    WorldModelUpdated,
+)
+from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
+from symbiont.execution.convert import conditions_from, patterns_from
+from symbiont.execution.executive import Executive, ExecutiveOptions
+from symbiont.execution.modules import (
+    AllocatorModule,
+    Approver,
+    HumanInterface,
+    JobPlannerModule,
+    approve_all,
+)
+from symbiont.job import Job
+from symbiont.planning.problem import Limits
+from symbiont.planning.steps import apply_lists
+from symbiont.planning.world import WorldModel
+
+
+@dataclass(frozen=True, slots=True)
+class Bar:
+    """One subtask on the arm: who did it, from when to when (for the Gantt chart)."""
+
+    subtask_id: int
+    name: str
+    resource: str
+    start_s: float
+    end_s: float
+    expected_s: float
+    outcome: str
+
+
+@dataclass(frozen=True, slots=True)
+class RunSummary:
+    """What a run did: whether the job completed, how long it took and who did what."""
+
+    job: str
+    completed: bool
+    reason: str
+    makespan_s: float
+    expected_makespan_s: float
+    bars: tuple[Bar, ...]
+    handovers: int
+    resources: tuple[str, ...]
+    seed: int
+    messages: int
+    log: Path | None
+    world_model: frozenset[str]
+    true_world: frozenset[str]
+
+    def seconds_per_resource(self) -> dict[str, float]:
+        out = dict.fromkeys(self.resources, 0.0)
+        for b in self.bars:
+            out[b.resource] += b.end_s - b.start_s
+        return out
+
+    def subtasks_per_resource(self) -> dict[str, int]:
+        out = dict.fromkeys(self.resources, 0)
+        for b in self.bars:
+            out[b.resource] += 1
+        return out
+
+
+@dataclass(slots=True)
+class _Recorder:
+    """Watches the bus: the bars of the Gantt chart and how the job ended."""
+
+    names: dict[int, str] = field(default_factory=dict)
+    expected: dict[int, float] = field(default_factory=dict)
+    started: dict[int, tuple[str, float]] = field(default_factory=dict)
+    bars: list[Bar] = field(default_factory=list)
+    end: JobCompleted | JobAborted | None = None
+    count: int = 0
+    expected_makespan_s: float = 0.0
+
+    def __call__(self, m: Message) -> None:
+        self.count += 1
+        if isinstance(m, Dispatch):
+            self.names[m.subtask_id] = " + ".join(m.elements)
+            self.expected[m.subtask_id] = m.expected_s
+        elif isinstance(m, SubtaskStarted):
+            self.started[m.subtask_id] = (m.resource, m.time_s)
+        elif isinstance(m, SubtaskCompleted):
+            resource, start = self.started.pop(m.subtask_id)
+            self.bars.append(
+                Bar(
+                    m.subtask_id,
+                    self.names.get(m.subtask_id, ""),
+                    resource,
+                    start,
+                    m.time_s,
+                    self.expected.get(m.subtask_id, 0.0),
+                    m.outcome,
+                )
+            )
+        elif isinstance(m, JobCompleted | JobAborted):
+            self.end = m
+        expected = getattr(m, "expected_makespan_s", None)
+        if isinstance(expected, float) and not self.expected_makespan_s:
+            self.expected_makespan_s = expected
+
+
+def run_job(
+    job: Job,
+    resources: Resources,
+    *,
+    policy: str = "",
+    planner: str = "goalstack",
+    seed: int = 0,
+    clock: Clock | None = None,
+    approver: Approver = approve_all,
+    runs: Path | None = Path("runs"),
+    watch: Callable[[Message], None] | None = None,
+    limits: Limits | None = None,
+) -> RunSummary:
+    """Plan, allocate, approve and execute ``job`` in the simulated cell."""
+    clock = clock or VirtualClock()
+    bus = InProcessBus()
+    recorder = _Recorder()
+    bus.add_sink(recorder)
+    log = EventLog.create(job.name, runs) if runs is not None else None
+    if log is not None:
+        bus.add_sink(log.write)
+    if watch is not None:
+        bus.add_sink(watch)
+    scheduler = Scheduler(clock, bus)
+    world = SimulatedWorld(job.problem.state)
+    rng = random.Random(seed)
+    JobPlannerModule(bus, clock, job, limits or Limits())
+    AllocatorModule(bus, clock, resources, policy)
+    HumanInterface(bus, clock, approver)
+    executive = Executive(
+        bus, clock, scheduler, job, ExecutiveOptions(planner, policy, resources.handover_s)
+    )
+
+    def perform(d: Dispatch) -> None:
+        """A subtask succeeded in the cell: its effects happen in the true world."""
+        for row in _rows_of(executive, d.subtask_id):
+            world.perform(patterns_from(row[1], "EMT"), conditions_from(row[0], "EMT"))
+
+    for r in resources:
+        SimulatedResource(r, bus, scheduler, random.Random(rng.random()), perform)
+    try:
+        scheduler.after(0.0, executive.start)
+        scheduler.run()
+    finally:
+        if log is not None:
+            log.close()
+    end = recorder.end
+    completed = isinstance(end, JobCompleted)
+    bars = tuple(recorder.bars)
+    handovers = sum(1 for a, b in zip(bars, bars[1:], strict=False) if a.resource != b.resource)
+    return RunSummary(
+        job=job.name,
+        completed=completed,
+        reason=end.reason if isinstance(end, JobAborted) else "",
+        makespan_s=end.makespan_s if isinstance(end, JobCompleted) else clock.now(),
+        expected_makespan_s=recorder.expected_makespan_s,
+        bars=bars,
+        handovers=handovers,
+        resources=resources.names,
+        seed=seed,
+        messages=recorder.count,
+        log=log.path if log is not None else None,
+        world_model=frozenset(str(c) for c in executive.world),
+        true_world=world.conditions(),
+    )
+
+
+def _rows_of(
+    executive: Executive, subtask_id: int
+) -> Iterable[tuple[tuple[str, ...], tuple[str, ...]]]:
+    """The (ADD, DELETE) lists of a subtask's elements, from the plan's EMT."""
+    plan = executive.plan
+    if plan is None:
+        return ()
+    first = 0
+    for s in executive.subtasks:
+        if s.id == subtask_id:
+            return [(r.add, r.delete) for r in plan.emt[first : first + len(s.elements)]]
+        first += len(s.elements)
+    return ()
+
+
+def replay_world(events: Iterable[Message]) -> frozenset[str]:
+    """The world model a log's WorldModelUpdated messages build, from nothing."""
+    world = WorldModel()
+    for m in events:
+        if isinstance(m, WorldModelUpdated):
+            apply_lists(
+                patterns_from(m.deleted, "WorldModelUpdated.deleted"),
+                conditions_from(m.added, "WorldModelUpdated.added"),
+                world,
+            )
+    return frozenset(str(c) for c in world)

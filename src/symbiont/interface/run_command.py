@@ -1,0 +1,231 @@
+"""``symbiont run JOB``: plan, allocate, approve and execute a job in the simulated cell.
+
+    symbiont run JOB [--approve] [--policy NAME] [--planner NAME] [--seed N]
+                     [--realtime SPEED] [--gantt FILE.png] [--report FILE.json] [--runs DIR]
+
+Without ``--approve`` the allocation is shown and the human is asked in the terminal; with
+no terminal to ask, ``--approve`` is required. Exit 0 when the job completes, 1 when it is
+aborted, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from symbiont.bus.messages import ApprovalRequested, Message, Override
+    from symbiont.execution.run import RunSummary
+
+Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
+
+
+def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
+    from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
+    from symbiont.interface.cli import _add_job_arguments  # cli imports this module
+    from symbiont.planning.registry import PLANNERS
+
+    p = subparsers.add_parser("run", help="execute a job in the simulated cell")
+    _add_job_arguments(p)
+    p.add_argument("--approve", action="store_true", help="approve the allocation as proposed")
+    p.add_argument("--policy", choices=list(POLICIES), default=DEFAULT_POLICY)
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
+    p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the simulation")
+    p.add_argument(
+        "--realtime", type=float, metavar="SPEED", help="run on the wall clock, SPEED times fast"
+    )
+    p.add_argument("--gantt", type=Path, metavar="FILE.png", help="draw who did what when")
+    p.add_argument("--report", type=Path, metavar="FILE.json", help="write the summary")
+    p.add_argument("--runs", type=Path, default=Path("runs"), help="folder of event logs")
+
+
+def run_run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from symbiont.allocation.resources import read_resources
+    from symbiont.bus.clock import RealClock, VirtualClock
+    from symbiont.errors import JobFileError
+    from symbiont.execution.modules import approve_all
+    from symbiont.execution.run import run_job
+    from symbiont.interface.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, _job
+
+    job = _job(args)
+    path = args.resources or job.inputs.resources
+    if path is None:
+        raise JobFileError(
+            str(job.inputs.rules or "job"), 1, 1, "expected a resources file, found none"
+        )
+    resources = read_resources(path)
+    console = Console(highlight=False)
+    if not args.approve and not sys.stdin.isatty():
+        print(
+            "symbiont: run needs the human's approval (3.3): pass --approve, or run it in a"
+            " terminal to be asked",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    approver = approve_all if args.approve else _ask(console)
+    clock = RealClock(args.realtime) if args.realtime else VirtualClock()
+    progress = _Progress(console, bool(args.realtime))
+    with progress:
+        summary = run_job(
+            job,
+            resources,
+            policy=args.policy,
+            planner=args.planner,
+            seed=args.seed,
+            clock=clock,
+            approver=approver,
+            runs=args.runs,
+            watch=progress.watch,
+        )
+    _print_summary(console, summary)
+    if args.gantt:
+        from symbiont.interface.gantt import draw_gantt
+
+        draw_gantt(summary, args.gantt)
+        console.print(f"Gantt chart: {args.gantt}")
+    if args.report:
+        args.report.write_text(json.dumps(report_json(summary), indent=1) + "\n")
+        console.print(f"report: {args.report}")
+    return EXIT_OK if summary.completed else EXIT_NO_PLAN
+
+
+class _Progress:
+    """The live view: the current subtask, who does it, elapsed against expected, a bar."""
+
+    def __init__(self, console: Console, live: bool) -> None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+        self.progress = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[who]}"),
+            console=console,
+            disable=not console.is_terminal,
+            transient=not live,
+        )
+        self.task = self.progress.add_task("planning", total=None, who="")
+        self.expected = 0.0
+
+    def __enter__(self) -> _Progress:
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.__exit__(None, None, None)
+
+    def watch(self, m: Message) -> None:
+        from symbiont.bus.messages import Dispatch, PlanReady, SubtaskCompleted
+
+        if isinstance(m, PlanReady):
+            self.progress.update(self.task, total=len(m.task_tree.subtasks), description="run")
+        elif isinstance(m, Dispatch):
+            self.expected = m.expected_s
+            name = " + ".join(m.elements)
+            self.progress.update(
+                self.task,
+                description=f"{m.subtask_id}. {name[:60]}",
+                who=f"{m.resource}, expected {m.expected_s:.1f} s",
+            )
+        elif isinstance(m, SubtaskCompleted):
+            self.progress.update(
+                self.task,
+                advance=1,
+                who=f"{m.resource}, took {m.actual_s:.1f} s of {self.expected:.1f} s expected",
+            )
+
+
+def _ask(console: Console) -> Any:
+    """The Presenter/Interpreter in the terminal: show the allocation, ask for approval."""
+
+    def approver(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:
+        from rich.table import Table
+
+        from symbiont.bus.messages import Override
+
+        table = Table(title="Proposed allocation", title_justify="left")
+        for col in ("id", "resource", "expected s", "alternative", "why"):
+            table.add_column(col)
+        for a in request.assignments:
+            alt = f"{a.alternative} {a.alternative_s:.1f}" if a.alternative else ""
+            table.add_row(str(a.subtask_id), a.resource, f"{a.expected_s:.1f}", alt, a.reason)
+        console.print(table)
+        console.print(f"expected makespan {request.expected_makespan_s:.1f} s")
+        while True:
+            answer = console.input(
+                "Approve? [bold]y[/] yes, [bold]n[/] no,"
+                " or overrides like [bold]3=robot 7=human[/]: "
+            ).strip()
+            if answer.lower() in ("", "y", "yes"):
+                return True, ()
+            if answer.lower() in ("n", "no"):
+                return False, ()
+            try:
+                overrides = tuple(
+                    Override(subtask_id=int(i), resource=r)
+                    for i, r in (part.split("=", 1) for part in answer.split())
+                )
+            except ValueError:
+                console.print("expected y, n or ID=RESOURCE pairs")
+                continue
+            return True, overrides
+
+    return approver
+
+
+def _print_summary(console: Console, s: RunSummary) -> None:
+    from rich.table import Table
+
+    state = "completed" if s.completed else f"aborted: {s.reason}"
+    console.print(f"{s.job}: {state}")
+    table = Table(show_header=True, title_justify="left")
+    for col in ("resource", "subtasks", "busy s"):
+        table.add_column(col, justify="right" if col != "resource" else "left")
+    busy = s.seconds_per_resource()
+    for r, n in s.subtasks_per_resource().items():
+        table.add_row(r, str(n), f"{busy[r]:.1f}")
+    console.print(table)
+    console.print(
+        f"makespan {s.makespan_s:.1f} s (expected {s.expected_makespan_s:.1f} s),"
+        f" {s.handovers} handovers, {len(s.bars)} subtasks, {s.messages} messages, seed {s.seed}"
+    )
+    if s.log is not None:
+        console.print(f"event log: {s.log}")
+
+
+def report_json(s: RunSummary) -> dict[str, Any]:
+    return {
+        "job": s.job,
+        "completed": s.completed,
+        "reason": s.reason,
+        "makespan_s": s.makespan_s,
+        "expected_makespan_s": s.expected_makespan_s,
+        "handovers": s.handovers,
+        "seed": s.seed,
+        "messages": s.messages,
+        "log": str(s.log) if s.log else None,
+        "per_resource": {
+            r: {"subtasks": s.subtasks_per_resource()[r], "busy_s": s.seconds_per_resource()[r]}
+            for r in s.resources
+        },
+        "subtasks": [
+            {
+                "id": b.subtask_id,
+                "name": b.name,
+                "resource": b.resource,
+                "start_s": b.start_s,
+                "end_s": b.end_s,
+                "expected_s": b.expected_s,
+                "outcome": b.outcome,
+            }
+            for b in s.bars
+        ],
+    }
