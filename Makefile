@@ -25,6 +25,9 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/cranfield_n.py
+	$(BIN)/python benchmarks/allocator.py
+	$(BIN)/python benchmarks/run_cranfield.py
+	$(BIN)/python benchmarks/planners.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache
