@@ -507,6 +507,43 @@ class HumanDecision(Reply):
         )
 
 
+# Recovery (3.3)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SubtaskInterrupted(Message):
+    """Automated Monitor -> executive and the resource: stop the subtask now (3.2.1).
+
+    Sent when the human answers "reallocate" or "replan" to a problem found while the subtask
+    runs; ``reason`` is the decision and the problem.
+    """
+
+    subtask_id: int
+    resource: str
+    reason: str
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PlanRevised(Message):
+    """Automated Monitor -> executive: carry on with this remainder of the job (3.3).
+
+    ``kind`` says how it was made: ``reallocate`` (the same subtasks, allocated anew),
+    ``fix`` (a plan fix inserted before the interrupted subtask), ``kernel`` (the existing
+    plan resumed from its latest still-valid point) or ``replan`` (a complete replan from the
+    corrected world model). ``plan``, ``emt`` and ``task_tree`` cover the remainder only, its
+    subtask ids continuing those already used; ``assignments`` is its approved allocation.
+    ``latency_s`` is the wall time from the decision to the revised plan.
+    """
+
+    kind: str
+    plan: tuple[str, ...]
+    emt: tuple[EmtRowData, ...]
+    task_tree: TaskTreeData
+    assignments: tuple[Assignment, ...]
+    reason: str = ""
+    latency_s: float = 0.0
+
+
 # The end of a job
 
 
@@ -550,6 +587,8 @@ MESSAGE_TYPES: dict[str, type[Message]] = {
         Overrun,
         HumanDecisionRequested,
         HumanDecision,
+        SubtaskInterrupted,
+        PlanRevised,
         JobCompleted,
         JobAborted,
     )
