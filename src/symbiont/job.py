@@ -54,6 +54,8 @@ _KEYS = {
     "task_tree",
     "durations",
     "resources",
+    "sensors",
+    "recovery",
 }
 
 
@@ -73,6 +75,10 @@ class JobInputs:
     """Expected seconds per action, by operator name (``[durations]``)."""
     resources: Path | None = None
     """The resources file: who can do the job's subtasks, and how well (the DTA's input)."""
+    sensors: Path | None = None
+    """The sensor model: the suite S and the valid readings V of each condition type (3.2.1)."""
+    recovery: Path | None = None
+    """The problem events P and their plan fixes FX (3.3)."""
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
     goal_verbatim: bool = True
@@ -161,6 +167,8 @@ def read_job_file(path: Path) -> JobInputs:
         groupings=_groupings(data.get("task_tree", {}), keys),
         durations=_durations(data.get("durations", {}), keys),
         resources=file("resources"),
+        sensors=file("sensors"),
+        recovery=file("recovery"),
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
     )

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from symbiont.allocation.resources import Capability, Resource
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import Clock
-from symbiont.bus.messages import Dispatch, SubtaskCompleted, SubtaskStarted
+from symbiont.bus.messages import Dispatch, SubtaskCompleted, SubtaskInterrupted, SubtaskStarted
 from symbiont.language.terms import Condition
 from symbiont.planning.steps import apply_lists
 from symbiont.planning.world import WorldModel
@@ -69,6 +69,16 @@ class SimulatedWorld:
     def conditions(self) -> frozenset[str]:
         return frozenset(str(c) for c in self.true_state)
 
+    def drop(self) -> str | None:
+        """The grasped object falls: it is no longer grasped and the hand is empty."""
+        held = [c for c in self.true_state if c.name == "Grasped" and len(c.args) == 1]
+        if not held:
+            return None
+        for c in held:
+            self.true_state.remove(c)
+        self.true_state.add(Condition("Handempty"))
+        return str(held[0].args[0])
+
 
 @dataclass(frozen=True, slots=True)
 class Attempt:
@@ -113,7 +123,14 @@ class SimulatedResource:
         self.scheduler = scheduler
         self.rng = rng
         self.on_done = on_done
+        self.slowness = 1.0
+        self.current: Dispatch | None = None
         bus.subscribe(Dispatch, self.handle)
+        bus.subscribe(SubtaskInterrupted, self.interrupt)
+
+    def interrupt(self, m: SubtaskInterrupted) -> None:
+        if self.current is not None and m.resource == self.name:
+            self.current = None  # the scheduled completion is dropped
 
     @property
     def name(self) -> str:
@@ -127,14 +144,19 @@ class SimulatedResource:
                                         resource=self.name))  # fmt: skip
         actions = [action_name(e) for e in d.elements]
         attempts = draw_attempts((self.resource.capability(a) for a in actions), self.rng)
-        seconds = sum(a.seconds for element in attempts for a in element)
+        seconds = self.slowness * sum(a.seconds for element in attempts for a in element)
         tries = sum(len(element) for element in attempts)
         success = all(element[-1].success for element in attempts)
         outcome = "success" if tries == len(actions) else f"success after {tries} attempts"
         if not success:
             outcome = "failure"
 
+        self.current = d
+
         def done() -> None:
+            if self.current is not d:
+                return
+            self.current = None
             if success:
                 self.on_done(d)
             self.bus.publish(

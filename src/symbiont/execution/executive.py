@@ -36,12 +36,15 @@ from symbiont.bus.messages import (
     ApprovalRequested,
     Assignment,
     Dispatch,
+    EmtRowData,
     JobAborted,
     JobCompleted,
     PlanReady,
     PlanRequested,
+    PlanRevised,
     SubtaskCompleted,
     SubtaskData,
+    SubtaskInterrupted,
     WorldModelUpdated,
 )
 from symbiont.execution.cell import Scheduler
@@ -57,6 +60,9 @@ class ExecutiveOptions:
     planner: str = "goalstack"
     policy: str = ""
     handover_s: float = 0.0
+    monitored: bool = False
+    """With an Automated Monitor the executive waits for its WorldModelUpdated after each
+    subtask, and follows its SubtaskInterrupted and PlanRevised (3.2.1, 3.3)."""
 
 
 class Executive:
@@ -81,7 +87,13 @@ class Executive:
         self.started_at = 0.0
         self.finished = False
         self.plan: PlanReady | None = None
+        self.emt: tuple[EmtRowData, ...] = ()
+        self.attempt = 1
         bus.subscribe(SubtaskCompleted, self.completed)
+        if options.monitored:
+            bus.subscribe(WorldModelUpdated, self.recorded)
+            bus.subscribe(SubtaskInterrupted, self.interrupted)
+            bus.subscribe(PlanRevised, self.revised)
 
     def _now(self) -> float:
         return self.clock.now()
@@ -108,6 +120,7 @@ class Executive:
             self.abort(f"no plan: {getattr(reply, 'reason', reply)}")
             return
         self.plan = reply
+        self.emt = reply.emt
         self.subtasks = reply.task_tree.subtasks
         # each element's EMT row, by its position in the plan
         self.rows = {}
@@ -165,6 +178,7 @@ class Executive:
                     elements=subtask.elements,
                     resource=assignment.resource,
                     expected_s=assignment.expected_s,
+                    attempt=self.attempt,
                 )
             )
 
@@ -179,11 +193,12 @@ class Executive:
         if message.outcome == "failure":
             self.abort(f"subtask {subtask.id} {subtask.name} failed on {message.resource}")
             return
-        assert self.plan is not None
+        if self.options.monitored:
+            return  # the Monitor checks the ADD LIST and records the world model
         first = sum(len(s.elements) for s in self.subtasks[: self.index])
         added: list[str] = []
         deleted: list[str] = []
-        for row in self.plan.emt[first : first + len(subtask.elements)]:
+        for row in self.emt[first : first + len(subtask.elements)]:
             apply_lists(
                 patterns_from(row.delete, "EMT"), conditions_from(row.add, "EMT"), self.world
             )
@@ -199,6 +214,41 @@ class Executive:
             )
         )
         self.index += 1
+        self.dispatch_next()
+
+    def recorded(self, message: WorldModelUpdated) -> None:
+        """The Monitor accepted the current subtask and updated the world model."""
+        if self.finished or self.index >= len(self.subtasks):
+            return
+        if message.sender == EXECUTIVE or message.subtask_id != self.subtasks[self.index].id:
+            return
+        apply_lists(
+            patterns_from(message.deleted, "WorldModelUpdated"),
+            conditions_from(message.added, "WorldModelUpdated"),
+            self.world,
+        )
+        self.index += 1
+        self.attempt = 1
+        self.dispatch_next()
+
+    def interrupted(self, message: SubtaskInterrupted) -> None:
+        """The Monitor stopped the current subtask; a PlanRevised follows, or the job ends."""
+
+    def revised(self, message: PlanRevised) -> None:
+        """Carry on with the Monitor's remainder of the job (3.3)."""
+        if self.finished:
+            return
+        restart = (
+            bool(message.task_tree.subtasks)
+            and self.index < len(self.subtasks)
+            and (message.task_tree.subtasks[0].id == self.subtasks[self.index].id)
+        )
+        self.attempt = self.attempt + 1 if restart else 1
+        self.subtasks = message.task_tree.subtasks
+        self.emt = message.emt
+        self.assignments.update({a.subtask_id: a for a in message.assignments})
+        self.index = 0
+        self.world = WorldModel(self.world)
         self.dispatch_next()
 
     def finish(self) -> None:

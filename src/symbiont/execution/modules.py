@@ -23,6 +23,8 @@ from symbiont.bus.messages import (
     AllocationRejected,
     AllocationRequested,
     ApprovalRequested,
+    HumanDecision,
+    HumanDecisionRequested,
     Override,
     PlanFailed,
     PlanReady,
@@ -146,16 +148,34 @@ Approver = Callable[[ApprovalRequested], tuple[bool, tuple[Override, ...]]]
 """The human's answer to an allocation: approve or not, and any overrides."""
 
 
+Decider = Callable[[HumanDecisionRequested], str]
+"""The human's answer to a suspected problem: ignore, reallocate or replan (3.2.1)."""
+
+
 class HumanInterface:
     """The Presenter/Interpreter: the human's side of the conversation.
 
     waits for ApprovalRequested(allocation)
       presents it; replies AllocationApproved(overrides) or AllocationRejected
+    waits for HumanDecisionRequested(problem) from the Automated Monitor
+      presents it; replies HumanDecision(ignore | reallocate | replan)
     """
 
-    def __init__(self, bus: InProcessBus, clock: Clock, approver: Approver) -> None:
+    def __init__(
+        self, bus: InProcessBus, clock: Clock, approver: Approver, decider: Decider | None = None
+    ) -> None:
         self.bus, self.clock, self.approver = bus, clock, approver
+        self.decider = decider or (lambda request: "replan")
         bus.respond(ApprovalRequested, self.approve)
+        bus.respond(HumanDecisionRequested, self.decide)
+
+    def decide(self, request: HumanDecisionRequested) -> Reply:
+        return HumanDecision(
+            time_s=self.clock.now(),
+            sender=HUMAN_INTERFACE,
+            correlation_id=request.correlation_id,
+            decision=self.decider(request),
+        )
 
     def approve(self, request: ApprovalRequested) -> Reply:
         ok, overrides = self.approver(request)

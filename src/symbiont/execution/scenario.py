@@ -1,0 +1,243 @@
+"""Fault scenarios: what goes wrong in the simulated cell, and what the human answers.
+
+A scenario file (TOML) injects faults into the simulated world and scripts the human::
+
+    [[faults]]
+    kind = "drop"          # drop the grasped object ...
+    step = 12              # ... during plan step 12 (Appendix B numbering) ...
+    at = 0.5               # ... halfway through the subtask that holds it (default 0.5)
+
+    [[faults]]
+    kind = "drop"
+    action = "Move_Arm"    # or: during any Move_Arm, with this probability
+    probability = 0.05
+
+    [[faults]]
+    kind = "miss"          # a Grasp that reports success but holds nothing
+    step = 24              # (or action = "Grasp", probability = ...)
+
+    [[faults]]
+    kind = "slow"          # a resource runs slow by a factor
+    resource = "robot"
+    factor = 3.0
+
+    [[faults]]
+    kind = "stuck"         # a sensor that sticks at its value from plan step 30 on
+    sensor = "tactile"     # kind = "noise" adds Gaussian noise of sigma instead
+    step = 30
+
+    [human]
+    answers = ["replan"]   # the human's answers to problems, in order (3.2.1)
+    default = "replan"     # once the answers run out
+
+Plan steps count the actions of the plan as first made (the faults of a replanned remainder
+are drawn by ``action`` and ``probability``).
+"""
+
+from __future__ import annotations
+
+import random
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.messages import (
+    DECISIONS,
+    Dispatch,
+    HumanDecisionRequested,
+    PlanReady,
+    SubtaskCompleted,
+    SubtaskInterrupted,
+)
+from symbiont.errors import JobFileError
+from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
+from symbiont.language.lexer import Source
+
+FAULT_KINDS = ("drop", "miss", "slow", "stuck", "noise")
+
+
+@dataclass(frozen=True, slots=True)
+class Fault:
+    """One fault to inject."""
+
+    kind: str
+    step: int | None = None
+    """Plan step (1-based, the first plan's numbering) during which it happens."""
+    action: str | None = None
+    """Or any subtask holding this action, with ``probability``."""
+    probability: float = 1.0
+    at: float = 0.5
+    """When in the subtask, as a fraction of its duration."""
+    resource: str | None = None
+    factor: float = 1.0
+    sensor: str | None = None
+    sigma: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Scenario:
+    faults: tuple[Fault, ...] = ()
+    answers: tuple[str, ...] = ()
+    default_answer: str = "replan"
+    source: str = ""
+    notes: tuple[str, ...] = field(default=())
+
+
+def read_scenario(path: Path) -> Scenario:
+    """Read a scenario file; a malformed one is a placed one-line ``JobFileError``."""
+    source = Source.read(path, JobFileError)
+    try:
+        data = tomllib.loads(source.text)
+    except tomllib.TOMLDecodeError as e:
+        raise JobFileError(source.name, 1, 1, f"expected valid TOML, {e}") from None
+
+    def fail(key: str, message: str) -> JobFileError:
+        at = source.text.find(key)
+        line, col = source.place(at) if at >= 0 else (1, 1)
+        return JobFileError(source.name, line, col, message)
+
+    faults: list[Fault] = []
+    for entry in data.get("faults", []):
+        kind = entry.get("kind")
+        if kind not in FAULT_KINDS:
+            raise fail("kind", f"expected a fault kind of {', '.join(FAULT_KINDS)}, found {kind!r}")
+        unknown = set(entry) - {f for f in Fault.__dataclass_fields__}
+        if unknown:
+            raise fail(sorted(unknown)[0], f"expected a fault field, found {sorted(unknown)[0]!r}")
+        try:
+            faults.append(Fault(**entry))
+        except TypeError as e:
+            raise fail("kind", f"expected a fault, found {e}") from None
+    human = data.get("human", {})
+    answers = tuple(human.get("answers", ()))
+    default = human.get("default", "replan")
+    for a in (*answers, default):
+        if a not in DECISIONS:
+            raise fail(a, f"expected an answer of {', '.join(DECISIONS)}, found {a!r}")
+    return Scenario(tuple(faults), answers, default, source.name)
+
+
+@dataclass(slots=True)
+class FaultEvent:
+    """A fault as it happened: when, in which subtask, what."""
+
+    time_s: float
+    kind: str
+    subtask_id: int
+    detail: str
+
+
+class FaultInjector:
+    """Changes the simulated world (and sensors, and resources) as the scenario says.
+
+    It watches Dispatch: a fault whose ``step`` the subtask covers (in the first plan's
+    numbering) or whose ``action`` the subtask holds (drawn with ``probability``) happens
+    ``at`` of the subtask's expected time, if the subtask is still running then.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        bus: InProcessBus,
+        scheduler: Scheduler,
+        world: SimulatedWorld,
+        sensors: object,
+        resources: Mapping[str, SimulatedResource],
+        rng: random.Random,
+    ) -> None:
+        self.scenario, self.bus, self.scheduler = scenario, bus, scheduler
+        self.world, self.sensors, self.rng = world, sensors, rng
+        self.steps: dict[int, range] = {}
+        self.running: int | None = None
+        self.misses: set[int] = set()
+        self.events: list[FaultEvent] = []
+        self.done_once: set[int] = set()
+        for i, f in enumerate(scenario.faults):
+            if f.kind == "slow" and f.resource in resources:
+                resources[f.resource].slowness = f.factor
+                self.events.append(FaultEvent(0.0, "slow", 0, f"{f.resource} x{f.factor:g}"))
+            if f.kind in ("stuck", "noise") and f.step is None:
+                self._sensor_fault(f, 0)
+                self.done_once.add(i)
+        bus.subscribe(PlanReady, self.plan_ready)
+        bus.subscribe(Dispatch, self.dispatched)
+        bus.subscribe(SubtaskCompleted, self.completed)
+        bus.subscribe(SubtaskInterrupted, self.completed_or_stopped)
+
+    def plan_ready(self, m: PlanReady) -> None:
+        if self.steps:
+            return
+        first = 1
+        for s in m.task_tree.subtasks:
+            self.steps[s.id] = range(first, first + len(s.elements))
+            first += len(s.elements)
+
+    def _applies(self, i: int, f: Fault, d: Dispatch) -> bool:
+        if f.step is not None:
+            return i not in self.done_once and f.step in self.steps.get(d.subtask_id, ())
+        if f.action is not None:
+            holds = any(e.split("(", 1)[0] == f.action for e in d.elements)
+            return holds and self.rng.random() < f.probability
+        return False
+
+    def dispatched(self, d: Dispatch) -> None:
+        self.running = d.subtask_id
+        for i, f in enumerate(self.scenario.faults):
+            if f.kind in ("slow",) or not self._applies(i, f, d):
+                continue
+            if f.step is not None:
+                self.done_once.add(i)
+            if f.kind == "miss":
+                self.misses.add(d.subtask_id)
+                self.events.append(FaultEvent(self.scheduler.clock.now(), "miss", d.subtask_id, ""))
+            elif f.kind == "drop":
+                self._drop_later(d, f.at)
+            else:
+                self._sensor_fault(f, d.subtask_id)
+
+    def _drop_later(self, d: Dispatch, at: float) -> None:
+        def drop() -> None:
+            if self.running != d.subtask_id:
+                return
+            held = self.world.drop()
+            if held is not None:
+                now = self.scheduler.clock.now()
+                self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
+
+        self.scheduler.after(max(0.0, at) * d.expected_s, drop)
+
+    def _sensor_fault(self, f: Fault, subtask_id: int) -> None:
+        now = self.scheduler.clock.now()
+        if f.kind == "stuck":
+            self.sensors.stick(f.sensor)  # type: ignore[attr-defined]
+        else:
+            self.sensors.add_noise(f.sensor, f.sigma)  # type: ignore[attr-defined]
+        self.events.append(FaultEvent(now, f.kind, subtask_id, str(f.sensor)))
+
+    def completed(self, m: SubtaskCompleted) -> None:
+        if self.running == m.subtask_id:
+            self.running = None
+
+    def completed_or_stopped(self, m: SubtaskInterrupted) -> None:
+        if self.running == m.subtask_id:
+            self.running = None
+
+    def missed(self, subtask_id: int) -> bool:
+        """Whether this subtask's grasp misses (its effects on grasping do not happen)."""
+        if subtask_id in self.misses:
+            self.misses.discard(subtask_id)
+            return True
+        return False
+
+
+class ScriptedHuman:
+    """The human's answers from the scenario, in order, then the default (3.2.1)."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.answers = list(scenario.answers)
+        self.default = scenario.default_answer
+
+    def __call__(self, request: HumanDecisionRequested) -> str:
+        return self.answers.pop(0) if self.answers else self.default
