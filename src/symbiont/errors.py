@@ -9,7 +9,10 @@ One root, subclasses that carry where the problem is::
     │   ├── TypesSyntaxError    object types (2.2.4)
     │   ├── DifficultiesSyntaxError  condition difficulties (2.2.5)
     │   ├── JobFileError        job.toml and the files it names
-    │   └── ResourcesError      the resources file: the DTA's capability parameters
+    │   ├── ResourcesError      the resources file: the DTA's capability parameters
+    │   ├── LearnedCapabilitiesError  the capabilities learned by earlier runs (3.1)
+    │   ├── SensorModelError    the sensors file: the suite S and the valid readings V (3.2.1)
+    │   └── RecoveryFileError   recovery.toml: problem events P and plan fixes FX (3.3)
     ├── BusError                the message bus, clocks, event logs (symbiont.bus.errors)
     ├── CapabilityError         a resource or capability built in code with impossible
     │                           values (also a ValueError); files raise ResourcesError
@@ -62,6 +65,19 @@ class JobFileError(InputError):
 
 class ResourcesError(InputError):
     """The resources file (who may do a job's subtasks, and how well) is malformed."""
+
+
+class LearnedCapabilitiesError(InputError):
+    """The file of capability parameters learned by earlier runs is malformed."""
+
+
+class SensorModelError(InputError):
+    """The sensors file (the sensor suite S and the valid readings V of each condition type,
+    3.2.1) is malformed."""
+
+
+class RecoveryFileError(InputError):
+    """The recovery file (problem events P and their plan fixes FX, 3.3) is malformed."""
 
 
 class CapabilityError(SymbiontError, ValueError):

@@ -28,6 +28,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
 
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import Clock
@@ -62,13 +63,14 @@ from symbiont.planning.steps import PlanStep, apply_lists
 from symbiont.planning.task_tree import Subtask, TaskTree, build_task_tree
 from symbiont.planning.validate import validate_plan
 from symbiont.planning.world import WorldModel
+from symbiont.recovery.fixes import ConditionCheck
+from symbiont.recovery.repair import recover
 
 
-class Sensors:
+class Sensors(Protocol):
     """What the Monitor needs of the sensor suite: one frame of readings (3.2.1)."""
 
-    def read(self) -> Mapping[str, object]:  # pragma: no cover - a protocol
-        raise NotImplementedError
+    def read(self) -> Mapping[str, Any]: ...
 
 
 @dataclass(slots=True)
@@ -98,9 +100,10 @@ class _Running:
 
 @dataclass(frozen=True, slots=True)
 class MonitorOptions:
-    sample_s: float = 0.5
-    time_tolerance: float = 1.0
-    """An overrun is elapsed > expected * (1 + tolerance)."""
+    sample_s: float = 1.0
+    time_tolerance: float = 4.0
+    """An overrun is elapsed > expected * (1 + tolerance). Retries are geometric, so a
+    fault-free subtask takes over 3x its expected time now and then; 5x is a real problem."""
     planner: str = "search"
 
 
@@ -115,7 +118,7 @@ class AutomatedMonitor:
         job: Job,
         model: object,
         sensors: Sensors,
-        fixes: Sequence[object],
+        fixes: object,
         options: MonitorOptions,
         learn: Callable[[SubtaskCompleted, Dispatch], None] | None = None,
     ) -> None:
@@ -130,6 +133,7 @@ class AutomatedMonitor:
         self.running: _Running | None = None
         self.incidents: list[Incident] = []
         self.next_id = 1
+        self.continuing_of: dict[int, list[Condition]] = {}
         bus.subscribe(PlanReady, self.plan_ready)
         bus.subscribe(Dispatch, self.dispatched)
         bus.subscribe(SubtaskCompleted, self.completed)
@@ -151,6 +155,15 @@ class AutomatedMonitor:
             self.first_step[s.id] = i
             i += len(s.elements)
         self.next_id = max((s.id for s in self.subtasks), default=0) + 1
+        emt = build_emt(self.steps)
+        self.continuing_of = {}
+        for s in self.subtasks:
+            first = self.first_step[s.id]
+            rows = [emt.continuing(first + k) for k in range(len(s.elements))]
+            common = set.intersection(*(set(r) for r in rows)) if rows else set()
+            self.continuing_of[s.id] = (
+                [c for c in rows[0] if c in common and self._monitorable(c)] if rows else []
+            )
 
     def _subtask(self, subtask_id: int) -> tuple[Subtask, tuple[PlanStep, ...]] | None:
         for s in self.subtasks:
@@ -183,12 +196,8 @@ class AutomatedMonitor:
         self._schedule_sample(self.running)
 
     def _continuing(self, run: _Running) -> list[Condition]:
-        """Conditions continuing through every element of the subtask (3.2.1)."""
-        emt = build_emt(self.steps)
-        first = self.first_step[run.subtask.id]
-        sets = [set(emt.continuing(first + k)) for k in range(len(run.steps))]
-        common = set.intersection(*sets) if sets else set()
-        return [c for c in emt.continuing(first) if c in common]
+        """The monitorable conditions continuing through every element of the subtask."""
+        return self.continuing_of.get(run.subtask.id, [])
 
     def _schedule_sample(self, run: _Running) -> None:
         def sample() -> None:
@@ -318,8 +327,6 @@ class AutomatedMonitor:
     def _replan(
         self, run: _Running, incident: Incident, started: float, condition: str, after: bool
     ) -> None:
-        from symbiont.recovery.repair import recover  # noqa: PLC0415 - heavy, used on faults
-
         self._correct_world()
         first = self.first_step[run.subtask.id]
         interrupted = first + len(run.steps) if after else first
@@ -332,14 +339,20 @@ class AutomatedMonitor:
             self._correct_world()
         violated = _action(condition) if condition else None
         problem = replace(self.job.problem, state=tuple(self.world))
+        check = {
+            "precondition": ConditionCheck.PRECONDITION,
+            "continuing": ConditionCheck.CONTINUING,
+            "add": ConditionCheck.ADD_LIST,
+        }.get(incident.check)
         result = recover(
             problem,
             tuple(self.world),
             self.steps,
             interrupted,
-            violated,
-            self.fixes,
+            violated if check is not None else None,
+            self.fixes,  # type: ignore[arg-type]
             planner=self.options.planner,
+            check=check,
         )
         incident.latency_s = time.perf_counter() - started
         kind = result.kind.name.lower()
@@ -372,7 +385,7 @@ class AutomatedMonitor:
             )
         )
         if isinstance(answer, AllocationApproved) and answer.overrides:
-            proposal = self.bus.request(  # type: ignore[assignment]
+            proposal = self.bus.request(
                 AllocationOverridden(
                     time_s=self.clock.now(), sender=AUTOMATED_MONITOR, overrides=answer.overrides
                 )
@@ -427,9 +440,12 @@ class AutomatedMonitor:
         for c in list(self.world):
             if self._monitorable(c) and not self.model.holds(c, readings):  # type: ignore[attr-defined]
                 self.world.remove(c)
-        for c in self.model.ground_conditions():  # type: ignore[attr-defined]
-            if c not in self.world and self.model.holds(c, readings):  # type: ignore[attr-defined]
-                self.world.add(c)
+        for t in self.model.condition_types:  # type: ignore[attr-defined]
+            c = t.pattern
+            if c.args or c in self.world or not self.model.monitorable(c):  # type: ignore[attr-defined]
+                continue
+            if self.model.holds(c, readings):  # type: ignore[attr-defined]
+                self.world.add(c)  # a condition without parameters the sensors confirm
 
     def completed(self, m: SubtaskCompleted) -> None:
         run = self.running

@@ -37,6 +37,8 @@ from symbiont.execution.modules import (
     JobPlannerModule,
     approve_all,
 )
+from symbiont.execution.monitor import AutomatedMonitor, Incident, MonitorOptions
+from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
 from symbiont.job import Job
 from symbiont.planning.problem import Limits
 from symbiont.planning.steps import apply_lists
@@ -57,6 +59,18 @@ class Bar:
 
 
 @dataclass(frozen=True, slots=True)
+class Monitoring:
+    """What the Automated Monitor needs: the sensor model, the plan fixes, the options."""
+
+    model: object
+    fixes: object = None
+    """The plan fixes (``symbiont.recovery.fixes.PlanFixes``); none: every replan is complete."""
+    options: MonitorOptions = MonitorOptions()
+    scenario: Scenario = Scenario()
+    learner: object | None = None
+
+
+@dataclass(frozen=True, slots=True)
 class RunSummary:
     """What a run did: whether the job completed, how long it took and who did what."""
 
@@ -73,6 +87,10 @@ class RunSummary:
     log: Path | None
     world_model: frozenset[str]
     true_world: frozenset[str]
+    incidents: tuple[Incident, ...] = ()
+    faults: tuple[FaultEvent, ...] = ()
+    disagreements: tuple[str, ...] = ()
+    """Monitorable conditions on which the world model and the simulated world differ."""
 
     def seconds_per_resource(self) -> dict[str, float]:
         out = dict.fromkeys(self.resources, 0.0)
@@ -138,6 +156,7 @@ def run_job(
     runs: Path | None = Path("runs"),
     watch: Callable[[Message], None] | None = None,
     limits: Limits | None = None,
+    monitoring: Monitoring | None = None,
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell."""
     clock = clock or VirtualClock()
@@ -154,18 +173,63 @@ def run_job(
     rng = random.Random(seed)
     JobPlannerModule(bus, clock, job, limits or Limits())
     AllocatorModule(bus, clock, resources, policy)
-    HumanInterface(bus, clock, approver)
-    executive = Executive(
-        bus, clock, scheduler, job, ExecutiveOptions(planner, policy, resources.handover_s)
-    )
+    decider = ScriptedHuman(monitoring.scenario) if monitoring is not None else None
+    HumanInterface(bus, clock, approver, decider)
+    options = ExecutiveOptions(planner, policy, resources.handover_s, monitoring is not None)
+    executive = Executive(bus, clock, scheduler, job, options)
+    injector: FaultInjector | None = None
+    monitor: AutomatedMonitor | None = None
 
     def perform(d: Dispatch) -> None:
         """A subtask succeeded in the cell: its effects happen in the true world."""
-        for row in _rows_of(executive, d.subtask_id):
-            world.perform(patterns_from(row[1], "EMT"), conditions_from(row[0], "EMT"))
+        missed = injector is not None and injector.missed(d.subtask_id)
+        for add, delete in _rows_of(executive, d.subtask_id):
+            adds = conditions_from(add, "EMT")
+            deletes = patterns_from(delete, "EMT")
+            if missed:  # the grasp closed on nothing: nothing is grasped, the hand stays empty
+                adds = tuple(a for a in adds if a.name != "Grasped")
+                deletes = tuple(x for x in deletes if x.name != "Handempty")
+            world.perform(deletes, adds)
 
-    for r in resources:
-        SimulatedResource(r, bus, scheduler, random.Random(rng.random()), perform)
+    simulated = {
+        r.name: SimulatedResource(r, bus, scheduler, random.Random(rng.random()), perform)
+        for r in resources
+    }
+    if monitoring is not None:
+        from symbiont.monitoring.simulated import SimulatedSensors
+
+        sensors = SimulatedSensors(
+            monitoring.model,  # type: ignore[arg-type]
+            lambda: tuple(world.true_state),
+            random.Random(rng.random()),
+        )
+        injector = FaultInjector(
+            monitoring.scenario,
+            bus,
+            scheduler,
+            world,
+            sensors,
+            simulated,
+            random.Random(rng.random()),
+        )
+        learn = None
+        if monitoring.learner is not None:
+            learner = monitoring.learner
+
+            def learn(m: SubtaskCompleted, d: Dispatch) -> None:
+                from symbiont.allocation.learning import observation_of
+
+                learner.observe(observation_of(d, m))  # type: ignore[attr-defined]
+
+        fixes = monitoring.fixes
+        if fixes is None:
+            from symbiont.recovery.fixes import PlanFixes
+
+            fixes = PlanFixes()
+        monitor = AutomatedMonitor(
+            bus, clock, scheduler, job, monitoring.model, sensors, fixes,
+            monitoring.options, learn,
+        )  # fmt: skip
     try:
         scheduler.after(0.0, executive.start)
         scheduler.run()
@@ -174,6 +238,17 @@ def run_job(
             log.close()
     end = recorder.end
     completed = isinstance(end, JobCompleted)
+    disagreements: tuple[str, ...] = ()
+    if monitoring is not None:
+        model_world = frozenset(executive.world)
+        true_world = frozenset(world.true_state)
+        disagreements = tuple(
+            sorted(
+                str(c)
+                for c in model_world ^ true_world
+                if monitoring.model.monitorable(c)  # type: ignore[attr-defined]
+            )
+        )
     bars = tuple(recorder.bars)
     handovers = sum(1 for a, b in zip(bars, bars[1:], strict=False) if a.resource != b.resource)
     return RunSummary(
@@ -190,20 +265,20 @@ def run_job(
         log=log.path if log is not None else None,
         world_model=frozenset(str(c) for c in executive.world),
         true_world=world.conditions(),
+        incidents=tuple(monitor.incidents) if monitor else (),
+        faults=tuple(injector.events) if injector else (),
+        disagreements=disagreements,
     )
 
 
 def _rows_of(
     executive: Executive, subtask_id: int
 ) -> Iterable[tuple[tuple[str, ...], tuple[str, ...]]]:
-    """The (ADD, DELETE) lists of a subtask's elements, from the plan's EMT."""
-    plan = executive.plan
-    if plan is None:
-        return ()
+    """The (ADD, DELETE) lists of a subtask's elements, from the current plan's EMT."""
     first = 0
     for s in executive.subtasks:
         if s.id == subtask_id:
-            return [(r.add, r.delete) for r in plan.emt[first : first + len(s.elements)]]
+            return [(r.add, r.delete) for r in executive.emt[first : first + len(s.elements)]]
         first += len(s.elements)
     return ()
 

@@ -155,7 +155,7 @@ class FaultInjector:
         self.events: list[FaultEvent] = []
         self.done_once: set[int] = set()
         for i, f in enumerate(scenario.faults):
-            if f.kind == "slow" and f.resource in resources:
+            if f.kind == "slow" and f.resource is not None and f.resource in resources:
                 resources[f.resource].slowness = f.factor
                 self.events.append(FaultEvent(0.0, "slow", 0, f"{f.resource} x{f.factor:g}"))
             if f.kind in ("stuck", "noise") and f.step is None:

@@ -43,6 +43,13 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
     p.add_argument("--gantt", type=Path, metavar="FILE.png", help="draw who did what when")
     p.add_argument("--report", type=Path, metavar="FILE.json", help="write the summary")
     p.add_argument("--runs", type=Path, default=Path("runs"), help="folder of event logs")
+    p.add_argument("--scenario", type=Path, help="faults to inject and the human's answers")
+    p.add_argument("--no-monitor", action="store_true", help="run without the Automated Monitor")
+    p.add_argument(
+        "--no-learning",
+        action="store_true",
+        help="neither use nor update the learned capability parameters",
+    )
 
 
 def run_run(args: argparse.Namespace) -> int:
@@ -72,6 +79,9 @@ def run_run(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     approver = approve_all if args.approve else _ask(console)
     clock = RealClock(args.realtime) if args.realtime else VirtualClock()
+    monitoring, learner, learned_path = _monitoring(args, job, resources)
+    if learner is not None:
+        resources = learner.resources()
     progress = _Progress(console, bool(args.realtime))
     with progress:
         summary = run_job(
@@ -84,8 +94,14 @@ def run_run(args: argparse.Namespace) -> int:
             approver=approver,
             runs=args.runs,
             watch=progress.watch,
+            monitoring=monitoring,
         )
     _print_summary(console, summary)
+    if learner is not None and learned_path is not None:
+        from symbiont.allocation.learning_store import save_learned
+
+        save_learned(learner, learned_path)
+        _print_learning(console, learner, learned_path)
     if args.gantt:
         from symbiont.interface.gantt import draw_gantt
 
@@ -95,6 +111,50 @@ def run_run(args: argparse.Namespace) -> int:
         args.report.write_text(json.dumps(report_json(summary), indent=1) + "\n")
         console.print(f"report: {args.report}")
     return EXIT_OK if summary.completed else EXIT_NO_PLAN
+
+
+def _monitoring(args: argparse.Namespace, job: Any, resources: Any) -> tuple[Any, Any, Any]:
+    """The Automated Monitor's set-up from the job and the flags (none without sensors)."""
+    if args.no_monitor or job.inputs.sensors is None:
+        return None, None, None
+    from symbiont.execution.monitor import MonitorOptions
+    from symbiont.execution.run import Monitoring
+    from symbiont.execution.scenario import Scenario, read_scenario
+    from symbiont.monitoring.sensors import read_sensor_model
+
+    model = read_sensor_model(job.inputs.sensors)
+    fixes: Any = None
+    if job.inputs.recovery is not None:
+        from symbiont.recovery.fixes import read_plan_fixes
+
+        fixes = read_plan_fixes(job.inputs.recovery, job.problem.types, job.problem.rules)
+    scenario = read_scenario(args.scenario) if args.scenario else Scenario()
+    learner = learned_path = None
+    if not args.no_learning:
+        from symbiont.allocation.learning_store import load_learned
+
+        learned_path = args.runs / f"{_safe(job.name)}.capabilities.toml"
+        learner = load_learned(resources, learned_path)
+    options = MonitorOptions(planner=args.planner if args.planner != "goalstack" else "search")
+    return Monitoring(model, fixes, options, scenario, learner), learner, learned_path
+
+
+def _safe(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
+
+
+def _print_learning(console: Console, learner: Any, path: Path) -> None:
+    changes = learner.changes()
+    if not changes:
+        return
+    console.print(f"capability parameters learned ({path}):")
+    for c in changes[:12]:
+        console.print(
+            f"  {c.resource} {c.action}: mean {c.before.mean_s:.1f} -> {c.after.mean_s:.1f} s,"
+            f" p {c.before.p_success:.3f} -> {c.after.p_success:.3f}"
+        )
+    if len(changes) > 12:
+        console.print(f"  ... and {len(changes) - 12} more")
 
 
 class _Progress:
@@ -197,8 +257,35 @@ def _print_summary(console: Console, s: RunSummary) -> None:
         f"makespan {s.makespan_s:.1f} s (expected {s.expected_makespan_s:.1f} s),"
         f" {s.handovers} handovers, {len(s.bars)} subtasks, {s.messages} messages, seed {s.seed}"
     )
+    for line in incident_lines(s):
+        console.print(line)
     if s.log is not None:
         console.print(f"event log: {s.log}")
+
+
+def incident_lines(s: RunSummary) -> list[str]:
+    """Every fault, detection, decision and recovery, with its latency."""
+    lines = []
+    for f in s.faults:
+        seen = next((i for i in s.incidents if i.time_s >= f.time_s), None)
+        detected = (
+            f"detected {seen.time_s - f.time_s:.1f} s later ({seen.check} {seen.condition})"
+            if seen
+            else "not detected"
+        )
+        lines.append(
+            f"fault at {f.time_s:.1f} s in subtask {f.subtask_id}: {f.kind} {f.detail}; {detected}"
+        )
+    for i in s.incidents:
+        what = f"{i.check} {i.condition}".strip()
+        recovery = f"; {i.recovery} ({i.latency_s * 1000:.1f} ms)" if i.recovery else ""
+        lines.append(
+            f"problem at {i.time_s:.1f} s in subtask {i.subtask_id}: {what} {i.detail}".rstrip()
+            + f"; human: {i.decision or '-'}{recovery}"
+        )
+    if s.disagreements:
+        lines.append(f"world model disagrees with the cell on: {', '.join(s.disagreements)}")
+    return lines
 
 
 def report_json(s: RunSummary) -> dict[str, Any]:
@@ -216,6 +303,23 @@ def report_json(s: RunSummary) -> dict[str, Any]:
             r: {"subtasks": s.subtasks_per_resource()[r], "busy_s": s.seconds_per_resource()[r]}
             for r in s.resources
         },
+        "faults": [
+            {"time_s": f.time_s, "kind": f.kind, "subtask": f.subtask_id, "detail": f.detail}
+            for f in s.faults
+        ],
+        "incidents": [
+            {
+                "time_s": i.time_s,
+                "subtask": i.subtask_id,
+                "check": i.check,
+                "condition": i.condition,
+                "decision": i.decision,
+                "recovery": i.recovery,
+                "recovery_latency_s": i.latency_s,
+            }
+            for i in s.incidents
+        ],
+        "disagreements": list(s.disagreements),
         "subtasks": [
             {
                 "id": b.subtask_id,

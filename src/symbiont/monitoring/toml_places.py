@@ -1,0 +1,206 @@
+"""Where the keys and values of a TOML file are written, so that errors have a place.
+
+``tomllib`` reads a file's values but not where they are. ``TomlPlaces`` scans the text once
+-- after ``tomllib`` has accepted it, so the scan may assume valid TOML -- and records, for
+every key path, the offset of its key and of its value: table headers, array-of-tables
+entries, dotted keys, keys of inline tables and the elements of arrays. A path is a tuple of
+keys and 0-based array indexes, as the value is reached in the parsed data, so::
+
+    [conditions]
+    Handempty = [{ tactile = "0" }, { gripper_width = "0" }]
+
+places the value ``"0"`` of ``gripper_width`` at ``("conditions", "Handempty", 1,
+"gripper_width")``.
+
+A path that was not written (a default, or a key the scan could not see) is placed at the
+longest prefix of it that was.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from typing import TypeVar
+
+from symbiont.errors import InputError
+from symbiont.language.lexer import Source
+
+Path = tuple[str | int, ...]
+E = TypeVar("E", bound=InputError)
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+_SPACE = " \t"
+_SCALAR = re.compile(r"[^,\]}\r\n#]*")
+
+
+class TomlPlaces:
+    """The offsets of every key and value of one (valid) TOML text."""
+
+    def __init__(self, source: Source) -> None:
+        self.source = source
+        self._keys: dict[Path, int] = {}
+        self._values: dict[Path, int] = {}
+        self._entries: dict[Path, int] = {}  # array of tables -> index of its last entry
+        self._text = source.text
+        self._scan()
+
+    # -- lookup ---------------------------------------------------------------------------
+
+    def _find(self, table: dict[Path, int], path: Path) -> int:
+        for n in range(len(path), 0, -1):
+            at = table.get(path[:n])
+            if at is not None:
+                return at
+        return 0
+
+    def key(self, path: Path) -> int:
+        """Offset of the key that names ``path`` (for an array element, of the element)."""
+        return self._find(self._keys, path)
+
+    def value(self, path: Path) -> int:
+        """Offset of the value of ``path``."""
+        return self._find(self._values, path)
+
+    def key_is_quoted(self, path: Path) -> bool:
+        at = self._keys.get(path)
+        return at is not None and self._text[at : at + 1] in ('"', "'")
+
+    def error(self, kind: type[E], path: Path, message: str, at_value: bool = True) -> E:
+        """A ``kind`` error placed at the value of ``path`` (or at its key)."""
+        line, col = self.source.place(self.value(path) if at_value else self.key(path))
+        return kind(self.source.name, line, col, message)
+
+    # -- the scan -------------------------------------------------------------------------
+
+    def _record(self, path: Path, key_at: int, value_at: int) -> None:
+        self._keys.setdefault(path, key_at)
+        self._values.setdefault(path, value_at)
+
+    def _skip(self, i: int, newlines: bool) -> int:
+        """Past spaces, tabs and comments, and newlines too when ``newlines``."""
+        text, n = self._text, len(self._text)
+        while i < n:
+            ch = text[i]
+            if ch in _SPACE or (newlines and ch in "\r\n"):
+                i += 1
+            elif ch == "#":
+                end = text.find("\n", i)
+                i = n if end < 0 else end
+            else:
+                break
+        return i
+
+    def _scan(self) -> None:
+        text, n = self._text, len(self._text)
+        table: Path = ()
+        i = self._skip(0, True)
+        while i < n:
+            if text.startswith("[[", i):
+                keys, i = self._key(i + 2)
+                path = self._resolve(tuple(k for k, _ in keys))
+                index = self._entries.get(path, -1) + 1
+                self._entries[path] = index
+                self._record(path, keys[-1][1], keys[-1][1])
+                table = (*path, index)
+                self._record(table, keys[-1][1], keys[-1][1])
+                i = self._skip(i, False) + 2  # ']]'
+            elif text[i] == "[":
+                keys, i = self._key(i + 1)
+                table = self._resolve(tuple(k for k, _ in keys))
+                self._record(table, keys[-1][1], keys[-1][1])
+                i = self._skip(i, False) + 1  # ']'
+            else:
+                i = self._assignment(i, table)
+            i = self._skip(i, True)
+
+    def _resolve(self, keys: tuple[str, ...]) -> Path:
+        """A header's path, with the current entry of every array of tables it passes."""
+        path: Path = ()
+        for k in keys[:-1]:
+            path = (*path, k)
+            if path in self._entries:
+                path = (*path, self._entries[path])
+        return (*path, keys[-1])
+
+    def _key(self, i: int) -> tuple[list[tuple[str, int]], int]:
+        """A (dotted) key at ``i``: its parts with their offsets, and the offset after it."""
+        text = self._text
+        parts: list[tuple[str, int]] = []
+        while True:
+            i = self._skip(i, False)
+            start = i
+            if text[i] in "\"'":
+                end = self._string_end(i)
+                parts.append((tomllib.loads(f"k = {text[i:end]}")["k"], start))
+                i = end
+            else:
+                m = _BARE_KEY.match(text, i)
+                end = m.end() if m else i + 1
+                parts.append((text[i:end], start))
+                i = end
+            i = self._skip(i, False)
+            if i < len(text) and text[i] == ".":
+                i += 1
+                continue
+            return parts, i
+
+    def _assignment(self, i: int, table: Path) -> int:
+        """``key = value`` at ``i`` in ``table``; the offset after the value."""
+        keys, i = self._key(i)
+        i = self._skip(i, False) + 1  # '='
+        i = self._skip(i, False)
+        path = table
+        for k, at in keys:
+            path = (*path, k)
+            self._record(path, at, i)
+        return self._value(i, path)
+
+    def _value(self, i: int, path: Path) -> int:
+        text, n = self._text, len(self._text)
+        self._values.setdefault(path, i)
+        ch = text[i]
+        if ch in "\"'":
+            return self._string_end(i)
+        if ch == "[":
+            i, index = self._skip(i + 1, True), 0
+            while i < n and text[i] != "]":
+                element = (*path, index)
+                self._record(element, i, i)
+                i = self._skip(self._value(i, element), True)
+                if i < n and text[i] == ",":
+                    i = self._skip(i + 1, True)
+                index += 1
+            return i + 1
+        if ch == "{":
+            i = self._skip(i + 1, False)
+            while i < n and text[i] != "}":
+                i = self._skip(self._assignment(i, path), False)
+                if i < n and text[i] == ",":
+                    i = self._skip(i + 1, False)
+            return i + 1
+        m = _SCALAR.match(text, i)
+        end = m.end() if m else i
+        while end > i and text[end - 1] in _SPACE:
+            end -= 1
+        return end
+
+    def _string_end(self, i: int) -> int:
+        """The offset after the string (basic, literal, multi-line) that begins at ``i``."""
+        text = self._text
+        quote = text[i]
+        if text.startswith(quote * 3, i):
+            j = i + 3
+            while True:
+                if quote == '"' and text[j] == "\\":
+                    j += 2
+                elif text.startswith(quote * 3, j):
+                    run = 3
+                    while run < 5 and text[j + run : j + run + 1] == quote:
+                        run += 1
+                    return j + run
+                else:
+                    j += 1
+        j = i + 1
+        while text[j] != quote:
+            j += 2 if quote == '"' and text[j] == "\\" else 1
+        return j + 1

@@ -1,0 +1,257 @@
+"""Deriving a new or revised plan after a task execution problem (3.3).
+
+Called once the human has told the Monitor to replan (3.2.1), with the current world model,
+the whole current plan, the subtask that was interrupted and the EMT condition that failed.
+The remedies, in order:
+
+1. **FIX** (3.3): the problem event p_k of P that the violated condition is, its plan fix F_k
+   instantiated from that condition's arguments and inserted into the plan "prior to the
+   subtask during which the event occurred"; accepted only if the repaired remainder replays
+   from the current world to the goal. When several events match, the first (in the
+   recovery file's order) whose repaired remainder replays is used.
+2. **KERNEL** (beyond the report, ``kernel``): the latest step of the existing plan from which
+   its remainder is still valid in the current world -- later than the interrupted step when
+   the world is already further on, earlier when work must be redone.
+3. **REPLAN**: a complete plan from the current world model, by a planner of ``PLANNERS``.
+
+Where the fix goes. A violated PRECONDITION or CONTINUING CONDITION stops a subtask that has
+not completed, so the fix goes before it and the subtask is then redone. A violated ADD LIST
+condition is found after the subtask ended without achieving it: the fix goes after it, i.e.
+before the next subtask, and stands for the failed one (``missed(*object)`` re-does the
+Grasp).
+
+"Replays" is always the verdict of ``validate_plan`` from the current world, but the old
+plan's part of a repaired plan, and a planner's new plan, are judged by their kernel
+(``kernel.replay_suffix``), which gives that verdict in a fraction of the time.
+
+Pure: no bus, no printing, no clock but ``time.perf_counter`` for ``Recovery.seconds``.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from collections.abc import Sequence, Set
+from dataclasses import dataclass, replace
+
+from symbiont.language.terms import Condition
+from symbiont.planning.problem import Limits, PlanningProblem
+from symbiont.planning.registry import PLANNERS
+from symbiont.planning.steps import PlanStep, matches_pattern
+from symbiont.planning.unify import Unifier
+from symbiont.planning.validate import validate_plan
+from symbiont.planning.world import WorldModel
+from symbiont.recovery.fixes import ConditionCheck, PlanFixes, RecognisedEvent
+from symbiont.recovery.kernel import last_undetermined, latest_kernel, replay_suffix
+
+
+class RecoveryKind(enum.Enum):
+    """How the plan was recovered."""
+
+    FIX = "fix"
+    """3.3: the plan fix of a recognised problem event was inserted and the repaired plan
+    replays to the goal; ``inserted`` holds its subtasks."""
+    KERNEL = "kernel"
+    """No fix applied (or none replayed): the existing plan resumes at ``resume_at``, the
+    latest step from which it is still valid in the current world."""
+    REPLAN = "replan"
+    """No fix and no valid remainder: a complete plan from the current world model."""
+    FAILED = "failed"
+    """Nothing reaches the goal from the current world: ``reason`` says why."""
+
+
+@dataclass(frozen=True, slots=True)
+class Recovery:
+    """The outcome of a recovery: the new remainder of the plan and how it was found."""
+
+    kind: RecoveryKind
+    actions: tuple[PlanStep, ...]
+    """The new remainder of the plan, from now to the goal, instantiated by the replay."""
+    inserted: tuple[PlanStep, ...] = ()
+    """FIX: the fix's subtasks, the first ``len(inserted)`` of ``actions``."""
+    resume_at: int | None = None
+    """KERNEL: 0-based index in the old plan where execution resumes (``len(plan)`` if the
+    goal already holds). FIX: where the old plan continues after the inserted subtasks."""
+    event: str = ""
+    """The problem event recognised, instantiated (``dropped(Lever)``); '' if none."""
+    reason: str = ""
+    seconds: float = 0.0
+    """Time from the call to the repaired plan being ready (wall clock)."""
+
+    @property
+    def recovered(self) -> bool:
+        return self.kind is not RecoveryKind.FAILED
+
+    @property
+    def plan(self) -> tuple[str, ...]:
+        """The task descriptions of the new remainder, as in Appendix B."""
+        return tuple(str(s.name) for s in self.actions)
+
+
+def recover(
+    problem: PlanningProblem,
+    current_world: Set[Condition] | Sequence[Condition],
+    plan: Sequence[PlanStep],
+    interrupted: int,
+    violated: Condition | None,
+    fixes: PlanFixes,
+    planner: str = "search",
+    limits: Limits | None = None,
+    *,
+    check: ConditionCheck | None = None,
+    max_redo: int | None = None,
+) -> Recovery:
+    """Recover from a problem during ``plan[interrupted]`` (0-based; ``len(plan)`` when the
+    plan ran out without reaching the goal).
+
+    ``violated`` is the EMT condition that failed, or ``None`` (an overrun, or the human's
+    own judgement): then no event is recognised. ``check`` says which check found it; by
+    default it is read from the interrupted step: one of its PRECONDITIONS, else one of its
+    ADD LIST conditions, else a CONTINUING CONDITION. ``planner`` and ``limits`` are for a
+    complete replan. ``max_redo`` bounds how many steps before the interrupted one a
+    kernel resumption may repeat (``None``: any); a kernel further back is not used, and the
+    plan is made again instead.
+    """
+    start = time.perf_counter()
+    if not 0 <= interrupted <= len(plan):
+        raise IndexError(f"interrupted step {interrupted} is not in a plan of {len(plan)} steps")
+    state = _state(current_world)
+    here = replace(problem, state=state)
+    world = WorldModel(state)
+    notes: list[str] = []
+
+    def done(
+        kind: RecoveryKind,
+        actions: Sequence[PlanStep],
+        inserted: tuple[PlanStep, ...] = (),
+        resume_at: int | None = None,
+    ) -> Recovery:
+        seconds = time.perf_counter() - start
+        return Recovery(kind, tuple(actions), inserted, resume_at, event, "; ".join(notes), seconds)
+
+    event = ""
+    subtask = plan[interrupted].name if interrupted < len(plan) else None
+    if violated is not None:
+        check = check or _check_of(plan, interrupted, violated)
+        if check is ConditionCheck.ADD_LIST and subtask is None:
+            raise IndexError("an ADD LIST check needs the step that ran, not the end of the plan")
+        unifier = Unifier(problem.types)
+        for recognised in fixes.recognise(violated, check, subtask, unifier):
+            event = event or str(recognised.name)
+            resume = interrupted + (check is ConditionCheck.ADD_LIST)
+            outcome = _try_fix(here, plan, resume, recognised)
+            if isinstance(outcome, str):
+                notes.append(outcome)
+                continue
+            inserted, actions = outcome
+            where = _step(plan, resume)
+            notes.append(
+                f"{recognised.name}: plan fix {', '.join(map(str, recognised.fix))}"
+                f" inserted before {where} replays to {problem.goal}"
+            )
+            event = str(recognised.name)
+            return done(RecoveryKind.FIX, actions, inserted, resume)
+        if not event:
+            notes.append(f"{violated} ({check.value}) is no problem event of {_file(fixes)}")
+    resumption = latest_kernel(problem, world, plan)
+    if (
+        resumption is not None
+        and max_redo is not None
+        and interrupted - resumption.index > max_redo
+    ):
+        notes.append(
+            f"the plan is valid again only from {_step(plan, resumption.index)},"
+            f" {interrupted - resumption.index} steps back (more than {max_redo})"
+        )
+        resumption = None
+    elif resumption is None:
+        notes.append("no remainder of the plan is valid in the current world")
+    if resumption is not None:
+        k = resumption.index
+        if k == len(plan):
+            notes.append(f"{problem.goal} already holds: nothing is left to do")
+        else:
+            delta = k - interrupted
+            how = (
+                f"skipping {delta} step{'s' * (delta != 1)} already done"
+                if delta > 0
+                else f"redoing {-delta} step{'s' * (delta != -1)}"
+                if delta < 0
+                else "at the interrupted step"
+            )
+            notes.append(f"the plan is still valid from {_step(plan, k)}: resuming there, {how}")
+        return done(RecoveryKind.KERNEL, resumption.steps, resume_at=k)
+    chosen = PLANNERS.get(planner)
+    if chosen is None:
+        notes.append(f"no planner is named {planner!r} (known: {', '.join(PLANNERS)})")
+        return done(RecoveryKind.FAILED, ())
+    result = chosen.plan(here, limits)
+    if not result.solved:
+        notes.append(f"{planner} found no plan from the current world: {result.reason}")
+        return done(RecoveryKind.FAILED, ())
+    replayed = replay_suffix(here, world, result.steps)
+    if replayed is None:
+        reason = validate_plan(here, [s.name for s in result.steps]).reason
+        notes.append(f"{planner}'s new plan does not replay: {reason}")
+        return done(RecoveryKind.FAILED, ())
+    notes.append(f"{planner} planned {len(result.steps)} steps from the current world")
+    return done(RecoveryKind.REPLAN, replayed)
+
+
+def _try_fix(
+    here: PlanningProblem,
+    plan: Sequence[PlanStep],
+    resume: int,
+    recognised: RecognisedEvent,
+) -> tuple[tuple[PlanStep, ...], tuple[PlanStep, ...]] | str:
+    """The fix's steps and the repaired remainder, or why the repair does not replay.
+
+    The fix is replayed from the current world by ``validate_plan``; the old plan from
+    ``resume`` on is then judged by its kernel in the world after the fix -- the verdict a
+    replay of the whole would give (``kernel``). A remainder with a step the kernel cannot
+    judge is replayed with the fix in one go instead."""
+    name = recognised.name
+    if not recognised.ground:
+        return f"{name}: its plan fix {', '.join(map(str, recognised.fix))} is not ground"
+    fix = recognised.fix
+    if last_undetermined(here.rules, plan) >= resume:  # replay fix and remainder in one go
+        v = validate_plan(here, [*fix, *(s.name for s in plan[resume:])])
+        if not v.ok:
+            return f"{name}: the repaired plan does not replay: {v.reason}"
+        return v.steps[: len(fix)], v.steps
+    v = validate_plan(here, fix)
+    if not v.ok and v.failed_step <= len(fix):
+        return f"{name}: its plan fix does not replay: {v.reason}"
+    rest = replay_suffix(here, v.final_state, plan, resume)
+    if rest is None:
+        where = _step(plan, resume)
+        return f"{name}: the plan does not replay from {where} after its plan fix"
+    return v.steps, (*v.steps, *rest)
+
+
+def _check_of(plan: Sequence[PlanStep], interrupted: int, violated: Condition) -> ConditionCheck:
+    if interrupted < len(plan):
+        step = plan[interrupted]
+        if any(matches_pattern(p, violated) for p in step.preconditions):
+            return ConditionCheck.PRECONDITION
+        if violated in step.add_list:
+            return ConditionCheck.ADD_LIST
+    return ConditionCheck.CONTINUING
+
+
+def _state(world: Set[Condition] | Sequence[Condition]) -> tuple[Condition, ...]:
+    """A world model as a planning state; an unordered set in a reproducible order."""
+    if isinstance(world, Set):
+        return tuple(sorted(world, key=str))
+    return tuple(dict.fromkeys(world))
+
+
+def _step(plan: Sequence[PlanStep], k: int) -> str:
+    """How a reason names step ``k`` (0-based) of the old plan: by its 1-based number."""
+    if k >= len(plan):
+        return "the end of the plan"
+    return f"step {k + 1} {plan[k].name}"
+
+
+def _file(fixes: PlanFixes) -> str:
+    return fixes.source or "the plan fixes"
