@@ -199,13 +199,13 @@ def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
 
 def _hmax_pcf(
     relaxed: RelaxedTask, state: frozenset[int], costs: list[float]
-) -> tuple[list[float], list[int], list[list[int]]]:
+) -> tuple[list[float], list[int], dict[int, list[int]]]:
     """h_max under ``costs``; each action's precondition choice (a precondition of greatest
     h_max: the last one settled), and for each atom the actions that chose it."""
     n = relaxed.n_atoms
     hmax = [INF] * n
     pcf = [-1] * len(costs)
-    chosen_by: list[list[int]] = [[] for _ in range(n)]
+    chosen_by: dict[int, list[int]] = {}  # only the atoms reached: a focus is small
     unsat = relaxed.pre_count[:]
     pre_of, add = relaxed.pre_of, relaxed.add
     heap: list[tuple[float, int]] = []
@@ -234,7 +234,11 @@ def _hmax_pcf(
                 else:
                     p_max = p
                 pcf[a] = p_max
-                chosen_by[p_max].append(a)
+                users = chosen_by.get(p_max)
+                if users is None:
+                    chosen_by[p_max] = [a]
+                else:
+                    users.append(a)
                 new = c + costs[a]
                 for q in add[a]:
                     if new < hmax[q]:
@@ -259,7 +263,7 @@ def _goal_zone(relaxed: RelaxedTask, target: int, pcf: list[int], costs: list[fl
 
 
 def _cut(
-    relaxed: RelaxedTask, state: frozenset[int], chosen_by: list[list[int]], zone: set[int]
+    relaxed: RelaxedTask, state: frozenset[int], chosen_by: dict[int, list[int]], zone: set[int]
 ) -> set[int]:
     """Actions entered from before the goal zone with an effect inside it."""
     add = relaxed.add
@@ -277,7 +281,7 @@ def _cut(
                     stack.append(r)
         if not stack:
             return cut
-        acts = chosen_by[stack.pop()]
+        acts = chosen_by.get(stack.pop(), [])
 
 
 def pre_of_any(pre_of: list[list[int]], p: int) -> bool:
