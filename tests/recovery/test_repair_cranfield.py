@@ -69,12 +69,13 @@ def test_the_dropped_lever_is_fixed_as_the_report_says(as_set: bool) -> None:
 
 
 def test_a_missed_grasp_retries_the_approach() -> None:
-    """Grasp(Lever) ran, but its ADD LIST Grasped(Lever) does not hold: the fix goes after
-    it (before the next subtask) and stands for it."""
+    """Grasp(Lever) ran, but its ADD LIST Grasped(Lever) does not hold: execution stands at
+    the next step, the fix goes before it and stands for the failed Grasp."""
     grasp = 9
     assert str(PLAN[grasp].name) == "Grasp(Lever)"
     world = world_after(grasp + 1, remove=["Grasped(Lever)"], add=["Handempty"])
-    r = recover(CRANFIELD, world, PLAN, grasp, cond("Grasped(Lever)"), FIXES)
+    violated = cond("Grasped(Lever)")
+    r = recover(CRANFIELD, world, PLAN, grasp + 1, violated, FIXES, check=ConditionCheck.ADD_LIST)
     assert (r.kind, r.event) == (RecoveryKind.FIX, "missed(Lever)")
     assert names(r.inserted) == ["Move_Arm(Curr_Loc,Lever:Hover_pos)", "Grasp(Lever)"]
     assert r.actions == (*r.inserted, *PLAN[grasp + 1 :])
@@ -87,11 +88,16 @@ def test_an_object_stuck_in_the_gripper_is_released_again() -> None:
     release = 13
     assert str(PLAN[release].name) == "Release(Lever)"
     world = world_after(release + 1, remove=["Handempty"], add=["Grasped(Lever)"])
-    r = recover(CRANFIELD, world, PLAN, release, cond("Handempty"), FIXES)
+    add = ConditionCheck.ADD_LIST
+    r = recover(CRANFIELD, world, PLAN, release + 1, cond("Handempty"), FIXES, check=add)
     assert (r.kind, r.event) == (RecoveryKind.FIX, "stuck(Lever)")
     assert names(r.inserted) == ["Release(Lever)"]
     assert r.actions == (*r.inserted, *PLAN[release + 1 :])
     assert_reaches_goal(r, world)
+    # the last step's ADD LIST: execution stands at the end of the plan
+    ended = world_after(len(PLAN), remove=["Assembled(Benchmark)"])
+    r = recover(CRANFIELD, ended, PLAN, len(PLAN), GOAL, None, check=add)
+    assert (r.kind, r.event, r.resume_at) == (RecoveryKind.KERNEL, "", len(PLAN) - 1)
 
 
 def test_a_fix_that_does_not_replay_falls_back_to_the_kernel() -> None:

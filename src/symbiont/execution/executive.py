@@ -218,15 +218,17 @@ class Executive:
 
     def recorded(self, message: WorldModelUpdated) -> None:
         """The Monitor accepted the current subtask and updated the world model."""
-        if self.finished or self.index >= len(self.subtasks):
-            return
-        if message.sender == EXECUTIVE or message.subtask_id != self.subtasks[self.index].id:
+        if message.sender == EXECUTIVE:
             return
         apply_lists(
             patterns_from(message.deleted, "WorldModelUpdated"),
             conditions_from(message.added, "WorldModelUpdated"),
             self.world,
         )
+        if self.finished or self.index >= len(self.subtasks):
+            return
+        if message.subtask_id != self.subtasks[self.index].id:
+            return  # a correction from the readings (3.2.3), not the end of a subtask
         self.index += 1
         self.attempt = 1
         self.dispatch_next()

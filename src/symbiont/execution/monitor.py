@@ -192,8 +192,10 @@ class AutomatedMonitor:
             return
         subtask, steps = found
         self.running = _Running(d, subtask, steps, self.clock.now())
+        run = self.running
         self._check("precondition", steps[0].preconditions)
-        self._schedule_sample(self.running)
+        if self.running is run and not run.stopped:
+            self._schedule_sample(run)
 
     def _continuing(self, run: _Running) -> list[Condition]:
         """The monitorable conditions continuing through every element of the subtask."""
@@ -226,14 +228,13 @@ class AutomatedMonitor:
             return True
         condition, readings = found
         run.asked.add(str(condition))
-        self._problem(run, check, condition, readings)
-        return False
+        return self._problem(run, check, condition, readings) == "ignore"
 
     # -- problems -----------------------------------------------------------------------------
 
     def _problem(
         self, run: _Running, check: str, condition: Condition, readings: Mapping[str, object]
-    ) -> None:
+    ) -> str:
         now = self.clock.now()
         sets = self.model.expected_sets(condition) or ()  # type: ignore[attr-defined]
         self.bus.publish(
@@ -252,7 +253,9 @@ class AutomatedMonitor:
         )
         incident = Incident(now, run.subtask.id, check, str(condition))
         self.incidents.append(incident)
-        self._ask(run, incident, f"{check} condition {condition} does not hold", str(condition))
+        return self._ask(
+            run, incident, f"{check} condition {condition} does not hold", str(condition)
+        )
 
     def _overrun(self, run: _Running, elapsed: float) -> None:
         now = self.clock.now()
@@ -272,7 +275,7 @@ class AutomatedMonitor:
             run, incident, f"{elapsed:.1f} s elapsed, {run.dispatch.expected_s:.1f} s expected", ""
         )
 
-    def _ask(self, run: _Running, incident: Incident, problem: str, condition: str) -> None:
+    def _ask(self, run: _Running, incident: Incident, problem: str, condition: str) -> str:
         reply = self.bus.request(
             HumanDecisionRequested(
                 time_s=self.clock.now(),
@@ -286,7 +289,7 @@ class AutomatedMonitor:
         decision = reply.decision if isinstance(reply, HumanDecision) else "ignore"
         incident.decision = decision
         if decision == "ignore":
-            return
+            return decision
         started = time.perf_counter()
         run.stopped = True
         self.bus.publish(
@@ -303,6 +306,7 @@ class AutomatedMonitor:
             self._reallocate(run, incident, started, reply)
         else:
             self._replan(run, incident, started, condition, after)
+        return decision
 
     def _reallocate(self, run: _Running, incident: Incident, started: float, reply: object) -> None:
         to = getattr(reply, "to_resource", "")
@@ -435,17 +439,31 @@ class AutomatedMonitor:
         return bool(self.model.holds(c, self.sensors.read()))  # type: ignore[attr-defined]
 
     def _correct_world(self) -> None:
-        """Make the world model agree with the readings on every monitorable condition."""
+        """Make the world model agree with the readings on every monitorable condition (3.2.3),
+        and tell the other modules what changed."""
         readings = self.sensors.read()
+        removed = []
         for c in list(self.world):
             if self._monitorable(c) and not self.model.holds(c, readings):  # type: ignore[attr-defined]
                 self.world.remove(c)
+                removed.append(c)
+        added = []
         for t in self.model.condition_types:  # type: ignore[attr-defined]
             c = t.pattern
             if c.args or c in self.world or not self.model.monitorable(c):  # type: ignore[attr-defined]
                 continue
             if self.model.holds(c, readings):  # type: ignore[attr-defined]
                 self.world.add(c)  # a condition without parameters the sensors confirm
+                added.append(c)
+        if removed or added:
+            self.bus.publish(
+                WorldModelUpdated(
+                    time_s=self.clock.now(),
+                    sender=AUTOMATED_MONITOR,
+                    added=tuple(str(c) for c in added),
+                    deleted=tuple(str(c) for c in removed),
+                )
+            )
 
     def completed(self, m: SubtaskCompleted) -> None:
         run = self.running
@@ -464,6 +482,9 @@ class AutomatedMonitor:
         for s in run.steps:
             apply_lists(s.delete_list, s.add_list, self.world)
         self.running = None
+        # the model follows the sensors wherever they see (3.2.3): after an ignored problem
+        # the plan's lists alone would leave it wrong
+        self._correct_world()
         self.bus.publish(
             WorldModelUpdated(
                 time_s=self.clock.now(),

@@ -40,8 +40,9 @@ from symbiont.execution.modules import (
 from symbiont.execution.monitor import AutomatedMonitor, Incident, MonitorOptions
 from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
 from symbiont.job import Job
+from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
-from symbiont.planning.steps import apply_lists
+from symbiont.planning.steps import apply_lists, deleted_by
 from symbiont.planning.world import WorldModel
 
 
@@ -90,7 +91,8 @@ class RunSummary:
     incidents: tuple[Incident, ...] = ()
     faults: tuple[FaultEvent, ...] = ()
     disagreements: tuple[str, ...] = ()
-    """Monitorable conditions on which the world model and the simulated world differ."""
+    """Monitorable conditions on which the world model and a perfect reading of the simulated
+    world differ."""
 
     def seconds_per_resource(self) -> dict[str, float]:
         out = dict.fromkeys(self.resources, 0.0)
@@ -179,11 +181,14 @@ def run_job(
     executive = Executive(bus, clock, scheduler, job, options)
     injector: FaultInjector | None = None
     monitor: AutomatedMonitor | None = None
+    sensors: SimulatedSensors | None = None
 
     def perform(d: Dispatch) -> None:
         """A subtask succeeded in the cell: its effects happen in the true world."""
         missed = injector is not None and injector.missed(d.subtask_id)
-        for add, delete in _rows_of(executive, d.subtask_id):
+        for pre, add, delete in _rows_of(executive, d.subtask_id):
+            if not all(_holds_true(p, world) for p in pre):
+                return  # the action cannot happen in this world (a dropped part is not placed)
             adds = conditions_from(add, "EMT")
             deletes = patterns_from(delete, "EMT")
             if missed:  # the grasp closed on nothing: nothing is grasped, the hand stays empty
@@ -196,8 +201,6 @@ def run_job(
         for r in resources
     }
     if monitoring is not None:
-        from symbiont.monitoring.simulated import SimulatedSensors
-
         sensors = SimulatedSensors(
             monitoring.model,  # type: ignore[arg-type]
             lambda: tuple(world.true_state),
@@ -239,14 +242,17 @@ def run_job(
     end = recorder.end
     completed = isinstance(end, JobCompleted)
     disagreements: tuple[str, ...] = ()
-    if monitoring is not None:
-        model_world = frozenset(executive.world)
-        true_world = frozenset(world.true_state)
+    if monitoring is not None and sensors is not None:
+        # 3.2.3: on every condition the sensors can see, the model says what a perfect
+        # reading of the true cell says (they cannot tell which object the gripper holds)
+        truth = sensors.true_readings()
+        model = monitoring.model
         disagreements = tuple(
             sorted(
                 str(c)
-                for c in model_world ^ true_world
-                if monitoring.model.monitorable(c)  # type: ignore[attr-defined]
+                for c in frozenset(executive.world) | frozenset(world.true_state)
+                if model.monitorable(c)  # type: ignore[attr-defined]
+                and (c in executive.world) != model.holds(c, truth)  # type: ignore[attr-defined]
             )
         )
     bars = tuple(recorder.bars)
@@ -273,14 +279,20 @@ def run_job(
 
 def _rows_of(
     executive: Executive, subtask_id: int
-) -> Iterable[tuple[tuple[str, ...], tuple[str, ...]]]:
-    """The (ADD, DELETE) lists of a subtask's elements, from the current plan's EMT."""
+) -> Iterable[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]]:
+    """The (PRECONDITIONS, ADD, DELETE) lists of a subtask's elements, from the current plan's EMT."""
     first = 0
     for s in executive.subtasks:
         if s.id == subtask_id:
-            return [(r.add, r.delete) for r in executive.emt[first : first + len(s.elements)]]
+            rows = executive.emt[first : first + len(s.elements)]
+            return [(r.preconditions, r.add, r.delete) for r in rows]
         first += len(s.elements)
     return ()
+
+
+def _holds_true(text: str, world: SimulatedWorld) -> bool:
+    (p,) = patterns_from((text,), "EMT")
+    return bool(deleted_by(p, world.true_state))
 
 
 def replay_world(events: Iterable[Message]) -> frozenset[str]:

@@ -14,11 +14,13 @@ The remedies, in order:
    the world is already further on, earlier when work must be redone.
 3. **REPLAN**: a complete plan from the current world model, by a planner of ``PLANNERS``.
 
-Where the fix goes. A violated PRECONDITION or CONTINUING CONDITION stops a subtask that has
-not completed, so the fix goes before it and the subtask is then redone. A violated ADD LIST
-condition is found after the subtask ended without achieving it: the fix goes after it, i.e.
-before the next subtask, and stands for the failed one (``missed(*object)`` re-does the
-Grasp).
+The interrupted step is where execution stands: the first step of the plan not completed. A
+violated PRECONDITION or CONTINUING CONDITION stops that step, so the fix goes before it and
+the step is then redone. A violated ADD LIST condition is found after a step ended without
+achieving it, so the interrupted step is the one after it; the fix goes before that one and
+stands for the failed step (``missed(*object)`` re-does the Grasp). Either way the fix goes
+"prior to" the interrupted step, and ``during`` patterns are matched against the step in
+which the event occurred: the interrupted one, or for an ADD LIST failure the one before.
 
 "Replays" is always the verdict of ``validate_plan`` from the current world, but the old
 plan's part of a repaired plan, and a planner's new plan, are judged by their kernel
@@ -71,7 +73,8 @@ class Recovery:
     """FIX: the fix's subtasks, the first ``len(inserted)`` of ``actions``."""
     resume_at: int | None = None
     """KERNEL: 0-based index in the old plan where execution resumes (``len(plan)`` if the
-    goal already holds). FIX: where the old plan continues after the inserted subtasks."""
+    goal already holds). FIX: where the old plan continues after the inserted subtasks (the
+    interrupted step)."""
     event: str = ""
     """The problem event recognised, instantiated (``dropped(Lever)``); '' if none."""
     reason: str = ""
@@ -94,23 +97,24 @@ def recover(
     plan: Sequence[PlanStep],
     interrupted: int,
     violated: Condition | None,
-    fixes: PlanFixes,
+    fixes: PlanFixes | None,
     planner: str = "search",
     limits: Limits | None = None,
     *,
     check: ConditionCheck | None = None,
     max_redo: int | None = None,
 ) -> Recovery:
-    """Recover from a problem during ``plan[interrupted]`` (0-based; ``len(plan)`` when the
-    plan ran out without reaching the goal).
+    """Recover from a problem with execution at ``plan[interrupted]``.
 
-    ``violated`` is the EMT condition that failed, or ``None`` (an overrun, or the human's
-    own judgement): then no event is recognised. ``check`` says which check found it; by
-    default it is read from the interrupted step: one of its PRECONDITIONS, else one of its
-    ADD LIST conditions, else a CONTINUING CONDITION. ``planner`` and ``limits`` are for a
-    complete replan. ``max_redo`` bounds how many steps before the interrupted one a
-    kernel resumption may repeat (``None``: any); a kernel further back is not used, and the
-    plan is made again instead.
+    ``interrupted`` (0-based) is the first step not completed: the step a PRECONDITION or
+    CONTINUING CONDITION failure stopped, or the step after the one whose ADD LIST failed
+    (``len(plan)`` after the last step). ``violated`` is the EMT condition that failed, or
+    ``None`` (an overrun, or the human's own judgement): then no event is recognised.
+    ``check`` says which check found it; without it, it is PRECONDITION if ``violated`` is a
+    precondition of the interrupted step, else CONTINUING -- pass ``ADD_LIST`` explicitly.
+    ``fixes`` ``None`` is an empty P. ``planner`` and ``limits`` are for a complete replan.
+    ``max_redo`` bounds how many steps before the interrupted one a kernel resumption may
+    repeat (``None``: any); a kernel further back is not used, and the plan is made again.
     """
     start = time.perf_counter()
     if not 0 <= interrupted <= len(plan):
@@ -130,15 +134,14 @@ def recover(
         return Recovery(kind, tuple(actions), inserted, resume_at, event, "; ".join(notes), seconds)
 
     event = ""
-    subtask = plan[interrupted].name if interrupted < len(plan) else None
     if violated is not None:
         check = check or _check_of(plan, interrupted, violated)
-        if check is ConditionCheck.ADD_LIST and subtask is None:
-            raise IndexError("an ADD LIST check needs the step that ran, not the end of the plan")
+        during = interrupted - 1 if check is ConditionCheck.ADD_LIST else interrupted
+        subtask = plan[during].name if 0 <= during < len(plan) else None
         unifier = Unifier(problem.types)
-        for recognised in fixes.recognise(violated, check, subtask, unifier):
+        for recognised in (fixes or PlanFixes()).recognise(violated, check, subtask, unifier):
             event = event or str(recognised.name)
-            resume = interrupted + (check is ConditionCheck.ADD_LIST)
+            resume = interrupted
             outcome = _try_fix(here, plan, resume, recognised)
             if isinstance(outcome, str):
                 notes.append(outcome)
@@ -231,11 +234,8 @@ def _try_fix(
 
 def _check_of(plan: Sequence[PlanStep], interrupted: int, violated: Condition) -> ConditionCheck:
     if interrupted < len(plan):
-        step = plan[interrupted]
-        if any(matches_pattern(p, violated) for p in step.preconditions):
+        if any(matches_pattern(p, violated) for p in plan[interrupted].preconditions):
             return ConditionCheck.PRECONDITION
-        if violated in step.add_list:
-            return ConditionCheck.ADD_LIST
     return ConditionCheck.CONTINUING
 
 
@@ -253,5 +253,5 @@ def _step(plan: Sequence[PlanStep], k: int) -> str:
     return f"step {k + 1} {plan[k].name}"
 
 
-def _file(fixes: PlanFixes) -> str:
-    return fixes.source or "the plan fixes"
+def _file(fixes: PlanFixes | None) -> str:
+    return fixes.source if fixes is not None and fixes.source else "the plan fixes"
