@@ -280,7 +280,7 @@ def run_job(
 def _rows_of(
     executive: Executive, subtask_id: int
 ) -> Iterable[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]]:
-    """The (PRECONDITIONS, ADD, DELETE) lists of a subtask's elements, from the current plan's EMT."""
+    """The (PRECONDITIONS, ADD, DELETE) lists of a subtask's elements, from the current EMT."""
     first = 0
     for s in executive.subtasks:
         if s.id == subtask_id:
