@@ -111,7 +111,7 @@ def test_a_stuck_sensor_is_detected() -> None:
     assert s.incidents and s.incidents[0].decision == "ignore"
 
 
-@pytest.mark.slow
+@pytest.mark.soak
 def test_soak_random_fault_scenarios() -> None:
     """Every run reaches the goal or stops with a reason; never an exception or a bad model."""
     rng = random.Random(2026)
