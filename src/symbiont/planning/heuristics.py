@@ -288,8 +288,4 @@ def pre_of_any(pre_of: list[list[int]], p: int) -> bool:
     return bool(pre_of[p])
 
 
-def pcf_ok(src: int, hmax: list[float]) -> bool:
-    return src < 0 or hmax[src] < INF
-
-
 HEURISTICS = {"hff": h_ff, "hadd": h_add, "hmax": h_max, "lmcut": h_lmcut}
