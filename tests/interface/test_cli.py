@@ -118,7 +118,7 @@ def test_check_warns_about_the_capitalised_variable() -> None:
         "examples/cranfield/rules.txt:69:48: warning: Grasp(*object): *Object (line 69) and"
         " *object (line 61) are one variable: names are compared ignoring case"
     )
-    assert lines[-1].endswith("; 1 warning")
+    assert lines[1].endswith("; 1 warning")
 
 
 def test_check_warns_about_single_use_variables_and_uninstantiable_effects(
@@ -158,7 +158,9 @@ def test_check_warns_about_single_use_variables_and_uninstantiable_effects(
     ) in out
     assert "the ADD LIST condition Near(-) can never be instantiated" in out
     assert f"{rules}:4:1: warning: Noop: the ADD_LIST is empty" in out
-    assert out.splitlines()[-1].endswith("; 6 warnings")
+    *lint, coverage = out.splitlines()
+    assert lint[-1].endswith("; 6 warnings")
+    assert coverage == "no sensor model: nothing is monitored"
 
 
 @pytest.mark.parametrize("planner", ["goalstack", "search"])

@@ -74,8 +74,10 @@ HUMAN_INTERFACE = "human_interface"
 DECISIONS = ("ignore", "reallocate", "replan")
 """The human's answers to a suspected problem (3.2.1, 3.2.2)."""
 
-CHECKS = ("precondition", "continuing", "add")
-"""When the Monitor found a discrepancy: before, during or after the subtask (3.2.1)."""
+CHECKS = ("precondition", "continuing", "add", "sensor")
+"""When the Monitor found a discrepancy: before, during or after the subtask (3.2.1); or
+``sensor``: a condition failed on readings that no state of the cell explains, and
+``suspects`` are the sensors that disagree (``symbiont.monitoring.diagnosis``)."""
 
 
 def _require(ok: bool, what: str) -> None:
@@ -451,6 +453,8 @@ class Discrepancy(Message):
     condition: str
     expected: tuple[tuple[ExpectedReading, ...], ...]
     actual: tuple[SensorReading, ...]
+    suspects: tuple[str, ...] = ()
+    """``check`` ``sensor``: the sensors set aside as faulty."""
 
     def __post_init__(self) -> None:
         Message.__post_init__(self)

@@ -32,7 +32,7 @@ from symbiont.bus.messages import (
     ReallocateRequested,
     Reply,
 )
-from symbiont.errors import SymbiontError
+from symbiont.errors import AllocationError, SymbiontError
 from symbiont.execution.convert import (
     assignments_data,
     conditions_from,
@@ -100,8 +100,17 @@ class AllocatorModule:
       from the resource holding the arm; replies AllocationProposed for the rest
     """
 
-    def __init__(self, bus: InProcessBus, clock: Clock, resources: Resources, policy: str):
-        self.bus, self.clock, self.resources = bus, clock, resources
+    def __init__(
+        self,
+        bus: InProcessBus,
+        clock: Clock,
+        resources: Resources | Callable[[], Resources],
+        policy: str,
+    ):
+        """``resources`` may be a function giving the current capability parameters (a
+        ``Learner``'s, 3.1), asked at every allocation."""
+        self.bus, self.clock = bus, clock
+        self._resources = resources
         self.policy = policy or DEFAULT_POLICY
         self.tree: TaskTree | None = None
         self.allocation: Allocation | None = None
@@ -109,6 +118,11 @@ class AllocatorModule:
         bus.respond(AllocationRequested, self.allocate)
         bus.respond(AllocationOverridden, self.override)
         bus.respond(ReallocateRequested, self.reallocate)
+
+    @property
+    def resources(self) -> Resources:
+        r = self._resources
+        return r if isinstance(r, Resources) else r()
 
     def _proposed(self, cid: str, allocation: Allocation) -> AllocationProposed:
         self.allocation = allocation
@@ -137,10 +151,16 @@ class AllocatorModule:
         if self.tree is None or self.allocation is None:
             raise SymbiontError("ReallocateRequested before any AllocationRequested")
         current = self.allocation.assignment(request.subtask_id).resource
-        to = request.to_resource or next((r for r in self.resources.names if r != current), current)
-        allocation = reallocate(
-            self.allocation, self.tree, self.resources, request.subtask_id, to, self.holder
-        )
+        resources = self.resources
+        to = request.to_resource or next((r for r in resources.names if r != current), current)
+        try:
+            allocation = reallocate(
+                self.allocation, self.tree, resources, request.subtask_id, to, self.holder
+            )
+        except AllocationError:  # the other resource cannot do it: it starts anew where it was
+            allocation = reallocate(
+                self.allocation, self.tree, resources, request.subtask_id, current, self.holder
+            )
         return self._proposed(request.correlation_id, allocation)
 
 

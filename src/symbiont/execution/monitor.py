@@ -21,15 +21,24 @@ Program flow (Fig. 7)::
 
 Only conditions the sensor model can see are checked (a condition type without V sets is
 unmonitorable, 3.2.1). Each discrepancy is asked about once per subtask.
+
+Beyond the report: when a condition fails on readings that no state of the cell explains
+(``symbiont.monitoring.diagnosis``: a stuck or noisy sensor), the disagreeing sensors are
+set aside for the rest of the run before the human is asked (a ``sensor`` Discrepancy), and
+the conditions are judged on the other sensors alone; what they cannot tell is taken from
+the plan. And a run that needs more than ``max_recoveries`` reallocations or replans in a
+row, with no subtask completing in between, stops with that reason rather than retrying for
+ever (a sensor nobody can diagnose, a resource too slow for every attempt).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
+from symbiont.allocation.learning import Observation, observation_of
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import (
@@ -58,8 +67,9 @@ from symbiont.execution.cell import Scheduler
 from symbiont.execution.convert import emt_data, tree_data
 from symbiont.job import Job
 from symbiont.language.terms import Condition
+from symbiont.monitoring.diagnosis import SensorFault, diagnose
 from symbiont.planning.emt import build_emt
-from symbiont.planning.steps import PlanStep, apply_lists
+from symbiont.planning.steps import PlanStep, apply_lists, deleted_by
 from symbiont.planning.task_tree import Subtask, TaskTree, build_task_tree
 from symbiont.planning.validate import validate_plan
 from symbiont.planning.world import WorldModel
@@ -105,6 +115,8 @@ class MonitorOptions:
     """An overrun is elapsed > expected * (1 + tolerance). Retries are geometric, so a
     fault-free subtask takes over 3x its expected time now and then; 5x is a real problem."""
     planner: str = "search"
+    max_recoveries: int = 5
+    """Reallocations and replans in a row, without a subtask completing, before giving up."""
 
 
 class AutomatedMonitor:
@@ -120,7 +132,7 @@ class AutomatedMonitor:
         sensors: Sensors,
         fixes: object,
         options: MonitorOptions,
-        learn: Callable[[SubtaskCompleted, Dispatch], None] | None = None,
+        learn: Callable[[Observation], None] | None = None,
     ) -> None:
         self.bus, self.clock, self.scheduler = bus, clock, scheduler
         self.job, self.model, self.sensors, self.fixes = job, model, sensors, fixes
@@ -134,6 +146,11 @@ class AutomatedMonitor:
         self.incidents: list[Incident] = []
         self.next_id = 1
         self.continuing_of: dict[int, list[Condition]] = {}
+        self.candidates: tuple[Condition, ...] = ()
+        """The conditions of the plan, whose instances may explain a frame (diagnosis)."""
+        self.set_aside: frozenset[str] = frozenset()
+        """Sensors found faulty: not believed for the rest of the run."""
+        self.in_a_row = 0
         bus.subscribe(PlanReady, self.plan_ready)
         bus.subscribe(Dispatch, self.dispatched)
         bus.subscribe(SubtaskCompleted, self.completed)
@@ -156,6 +173,9 @@ class AutomatedMonitor:
             i += len(s.elements)
         self.next_id = max((s.id for s in self.subtasks), default=0) + 1
         emt = build_emt(self.steps)
+        self.candidates = tuple(
+            dict.fromkeys(c for st in self.steps for c in (*st.preconditions, *st.add_list))
+        )
         self.continuing_of = {}
         for s in self.subtasks:
             first = self.first_step[s.id]
@@ -177,14 +197,31 @@ class AutomatedMonitor:
     def _monitorable(self, c: Condition) -> bool:
         return self.model.expected_sets(c) is not None  # type: ignore[attr-defined]
 
+    def _judge(
+        self, c: Condition, readings: Mapping[str, object], aside: frozenset[str] | None = None
+    ) -> bool | None:
+        """Whether ``c`` holds on the sensors believed; ``None``: they cannot tell."""
+        return self.model.judge(c, readings, self.set_aside if aside is None else aside)  # type: ignore[attr-defined,no-any-return]
+
     def _violated(
         self, conditions: Sequence[Condition]
     ) -> tuple[Condition, Mapping[str, object]] | None:
         readings = self.sensors.read()
         for c in conditions:
-            if self._monitorable(c) and not self.model.holds(c, readings):  # type: ignore[attr-defined]
+            if self._monitorable(c) and self._judge(c, readings) is False:
                 return c, readings
         return None
+
+    def _diagnose(
+        self, readings: Mapping[str, object], expected: Iterable[Condition] | None = None
+    ) -> SensorFault | None:
+        return diagnose(
+            self.model,  # type: ignore[arg-type]
+            readings,  # type: ignore[arg-type]
+            self.world if expected is None else expected,
+            (*self.candidates, *self.world),
+            self.set_aside,
+        )
 
     def dispatched(self, d: Dispatch) -> None:
         found = self._subtask(d.subtask_id)
@@ -193,9 +230,21 @@ class AutomatedMonitor:
         subtask, steps = found
         self.running = _Running(d, subtask, steps, self.clock.now())
         run = self.running
-        self._check("precondition", steps[0].preconditions)
+        if self._check("precondition", steps[0].preconditions) and self.running is run:
+            self._check_model(run, steps[0])
         if self.running is run and not run.stopped:
             self._schedule_sample(run)
+
+    def _check_model(self, run: _Running, step: PlanStep) -> None:
+        """A precondition the world model says is false, though no sensor can tell: after an
+        ignored problem, an earlier step did not happen (``_took_effect``), and this one
+        cannot either. Asked like a discrepancy; nothing is read."""
+        for p in step.preconditions:
+            if str(p) in run.asked or self._monitorable(p) or deleted_by(p, self.world):
+                continue
+            run.asked.add(str(p))
+            if self._problem(run, "precondition", p, {}, in_model=True) != "ignore":
+                return
 
     def _continuing(self, run: _Running) -> list[Condition]:
         """The monitorable conditions continuing through every element of the subtask."""
@@ -218,23 +267,49 @@ class AutomatedMonitor:
 
         self.scheduler.after(self.options.sample_s, sample)
 
-    def _check(self, check: str, conditions: Sequence[Condition]) -> bool:
+    def _check(
+        self, check: str, conditions: Sequence[Condition], expected: Iterable[Condition] = ()
+    ) -> bool:
+        """Whether the run may go on: no condition fails, or the human said ignore.
+
+        ``expected`` is the state the model expects (default: the world model), for telling
+        a change of the world from a faulty sensor."""
         run = self.running
         if run is None:
             return True
-        pending = [c for c in conditions if str(c) not in run.asked]
-        found = self._violated(pending)
-        if found is None:
-            return True
-        condition, readings = found
-        run.asked.add(str(condition))
-        return self._problem(run, check, condition, readings) == "ignore"
+        state = tuple(expected) or None
+        while True:
+            pending = [c for c in conditions if str(c) not in run.asked]
+            found = self._violated(pending)
+            if found is None:
+                return True
+            condition, readings = found
+            fault = self._diagnose(readings, state)
+            if fault is None:
+                run.asked.add(str(condition))
+                if self._problem(run, check, condition, readings) != "ignore":
+                    return False
+                # carry on, as the human says; the model still follows the sensors (3.2.3)
+                self._correct_world()
+                return True
+            self.set_aside |= frozenset(fault.sensors)
+            if self._problem(run, check, condition, readings, fault) != "ignore":
+                return False
+            # set aside, the suspects no longer decide: judge the conditions again
 
     # -- problems -----------------------------------------------------------------------------
 
     def _problem(
-        self, run: _Running, check: str, condition: Condition, readings: Mapping[str, object]
+        self,
+        run: _Running,
+        check: str,
+        condition: Condition,
+        readings: Mapping[str, object],
+        fault: SensorFault | None = None,
+        in_model: bool = False,
     ) -> str:
+        """Tell everyone, ask the human; ``in_model``: the world model, not a reading, says
+        the condition is false."""
         now = self.clock.now()
         sets = self.model.expected_sets(condition) or ()  # type: ignore[attr-defined]
         self.bus.publish(
@@ -243,18 +318,28 @@ class AutomatedMonitor:
                 sender=AUTOMATED_MONITOR,
                 subtask_id=run.subtask.id,
                 resource=run.dispatch.resource,
-                check=check,
+                check="sensor" if fault else check,
                 condition=str(condition),
                 expected=tuple(
                     tuple(ExpectedReading(e.sensor, e.expected) for e in s) for s in sets
                 ),
                 actual=tuple(SensorReading(k, _reading(v)) for k, v in readings.items()),
+                suspects=fault.sensors if fault else (),
             )
         )
-        incident = Incident(now, run.subtask.id, check, str(condition))
+        problem = f"{check} condition {condition} does not hold"
+        if in_model:
+            problem += " in the world model (an earlier step did not take effect)"
+        if fault is None:
+            incident = Incident(now, run.subtask.id, check, str(condition))
+        else:
+            names = ", ".join(fault.sensors)
+            incident = Incident(now, run.subtask.id, "sensor", str(condition), detail=str(fault))
+            problem += f", but {fault}: {names} set aside as faulty"
         self.incidents.append(incident)
+        # a sensor fault is no event of the world: a replan is from the model, no plan fix
         return self._ask(
-            run, incident, f"{check} condition {condition} does not hold", str(condition)
+            run, incident, problem, "" if fault else str(condition), after=check == "add"
         )
 
     def _overrun(self, run: _Running, elapsed: float) -> None:
@@ -275,7 +360,10 @@ class AutomatedMonitor:
             run, incident, f"{elapsed:.1f} s elapsed, {run.dispatch.expected_s:.1f} s expected", ""
         )
 
-    def _ask(self, run: _Running, incident: Incident, problem: str, condition: str) -> str:
+    def _ask(
+        self, run: _Running, incident: Incident, problem: str, condition: str, after: bool = False
+    ) -> str:
+        """Ask the human about ``problem``; ``after``: found after the subtask ended."""
         reply = self.bus.request(
             HumanDecisionRequested(
                 time_s=self.clock.now(),
@@ -301,7 +389,26 @@ class AutomatedMonitor:
                 reason=f"{decision}: {problem}",
             )
         )
-        after = incident.check == "add"
+        if incident.check == "time" and self.learn is not None:
+            # an overrun cut short: it took at least this long, and did not get done
+            actions = tuple(e.split("(", 1)[0] for e in run.dispatch.elements)
+            elapsed = self.clock.now() - run.start_s
+            self.learn(Observation(run.dispatch.resource, actions, elapsed, len(actions), False))
+        self.in_a_row += 1
+        if self.in_a_row > self.options.max_recoveries:
+            incident.recovery = "gave up"
+            self.bus.publish(
+                JobAborted(
+                    time_s=self.clock.now(),
+                    sender=AUTOMATED_MONITOR,
+                    job=self.job.name,
+                    reason=(
+                        f"gave up after {self.options.max_recoveries} recoveries in a row with"
+                        f" no subtask completing; the last problem: {problem}"
+                    ),
+                )
+            )
+            return decision
         if decision == "reallocate":
             self._reallocate(run, incident, started, reply)
         else:
@@ -324,7 +431,12 @@ class AutomatedMonitor:
         rest = self.subtasks[index:]
         steps = self.steps[first:]
         tree = TaskTree(self.job.name, tuple(rest))
-        incident.recovery = f"reallocated to {proposal.assignments[0].resource}"
+        now_on = proposal.assignments[0].resource
+        incident.recovery = (
+            f"reallocated to {now_on}"
+            if now_on != run.dispatch.resource
+            else f"restarted on {now_on}: no other resource can do it"
+        )
         incident.latency_s = time.perf_counter() - started
         self._revise("reallocate", tree, steps, proposal, incident)
 
@@ -335,8 +447,8 @@ class AutomatedMonitor:
         first = self.first_step[run.subtask.id]
         interrupted = first + len(run.steps) if after else first
         if after:  # the subtask was done; its other effects happened
-            done = run.steps
-            for s in done:
+            probe = WorldModel(self.world)
+            for s in self._took_effect(run.steps, probe):
                 apply_lists(
                     s.delete_list, [a for a in s.add_list if self._confirmed(a)], self.world
                 )
@@ -434,17 +546,21 @@ class AutomatedMonitor:
     # -- the world model (3.2.3) -----------------------------------------------------------------
 
     def _confirmed(self, c: Condition) -> bool:
+        """Not contradicted by the sensors believed (the plan decides what they cannot see)."""
         if not self._monitorable(c):
             return True
-        return bool(self.model.holds(c, self.sensors.read()))  # type: ignore[attr-defined]
+        return self._judge(c, self.sensors.read()) is not False
 
     def _correct_world(self) -> None:
         """Make the world model agree with the readings on every monitorable condition (3.2.3),
         and tell the other modules what changed."""
         readings = self.sensors.read()
+        fault = self._diagnose(readings)
+        # readings no state explains correct nothing they cannot explain
+        aside = self.set_aside | frozenset(fault.sensors) if fault else self.set_aside
         removed = []
         for c in list(self.world):
-            if self._monitorable(c) and not self.model.holds(c, readings):  # type: ignore[attr-defined]
+            if self._monitorable(c) and self._judge(c, readings, aside) is False:
                 self.world.remove(c)
                 removed.append(c)
         added = []
@@ -452,7 +568,7 @@ class AutomatedMonitor:
             c = t.pattern
             if c.args or c in self.world or not self.model.monitorable(c):  # type: ignore[attr-defined]
                 continue
-            if self.model.holds(c, readings):  # type: ignore[attr-defined]
+            if self._judge(c, readings, aside):
                 self.world.add(c)  # a condition without parameters the sensors confirm
                 added.append(c)
         if removed or added:
@@ -465,35 +581,52 @@ class AutomatedMonitor:
                 )
             )
 
+    def _took_effect(
+        self, steps: Sequence[PlanStep], world: WorldModel
+    ) -> tuple[PlanStep, ...]:
+        """The elements of a finished subtask that can have happened, their lists applied to
+        ``world``: up to the first with a precondition the model says is false.
+        An action does not happen in a world where it cannot (the simulated cell's rule):
+        after an ignored precondition failure, a Place without a grasped part places
+        nothing, and the model must not say it did."""
+        done = []
+        for s in steps:
+            if any(not deleted_by(p, world) for p in s.preconditions):
+                break
+            apply_lists(s.delete_list, s.add_list, world)
+            done.append(s)
+        return tuple(done)
+
     def completed(self, m: SubtaskCompleted) -> None:
         run = self.running
         if run is None or run.stopped or m.subtask_id != run.subtask.id:
             return
         if self.learn is not None:
-            self.learn(m, run.dispatch)
+            self.learn(observation_of(run.dispatch, m))
         if m.outcome == "failure":
             return
         expected = WorldModel(self.world)
-        for s in run.steps:
-            apply_lists(s.delete_list, s.add_list, expected)
-        added = [a for s in run.steps for a in s.add_list if a in expected]
-        if not self._check("add", added):
+        done = self._took_effect(run.steps, expected)
+        added = [a for s in done for a in s.add_list if a in expected]
+        if not self._check("add", added, expected):
             return
-        for s in run.steps:
+        for s in self._took_effect(run.steps, self.world):
             apply_lists(s.delete_list, s.add_list, self.world)
         self.running = None
-        # the model follows the sensors wherever they see (3.2.3): after an ignored problem
-        # the plan's lists alone would leave it wrong
-        self._correct_world()
+        self.in_a_row = 0
         self.bus.publish(
             WorldModelUpdated(
                 time_s=self.clock.now(),
                 sender=AUTOMATED_MONITOR,
-                added=tuple(str(a) for s in run.steps for a in s.add_list),
-                deleted=tuple(str(d) for s in run.steps for d in s.delete_list),
+                added=tuple(str(a) for s in done for a in s.add_list),
+                deleted=tuple(str(d) for s in done for d in s.delete_list),
                 subtask_id=run.subtask.id,
             )
         )
+        # then the model follows the sensors wherever they see (3.2.3): after an ignored
+        # problem the plan's lists alone would leave it wrong (published after the lists,
+        # so that whoever applies both in order gets the monitor's model)
+        self._correct_world()
 
 
 def _action(text: str) -> Condition:

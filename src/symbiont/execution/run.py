@@ -33,6 +33,7 @@ from symbiont.execution.executive import Executive, ExecutiveOptions
 from symbiont.execution.modules import (
     AllocatorModule,
     Approver,
+    Decider,
     HumanInterface,
     JobPlannerModule,
     approve_all,
@@ -93,6 +94,13 @@ class RunSummary:
     disagreements: tuple[str, ...] = ()
     """Monitorable conditions on which the world model and a perfect reading of the simulated
     world differ."""
+    unobservable: tuple[str, ...] = ()
+    """Monitorable conditions the sensors still believed cannot tell at the end, because the
+    Monitor set sensors aside as faulty (``set_aside``): not compared."""
+    set_aside: tuple[str, ...] = ()
+    """The sensors the Monitor found faulty during the run."""
+    goal_reached: bool = False
+    """Whether the job's goal holds in the simulated cell itself (not in the world model)."""
 
     def seconds_per_resource(self) -> dict[str, float]:
         out = dict.fromkeys(self.resources, 0.0)
@@ -159,8 +167,12 @@ def run_job(
     watch: Callable[[Message], None] | None = None,
     limits: Limits | None = None,
     monitoring: Monitoring | None = None,
+    decider: Decider | None = None,
 ) -> RunSummary:
-    """Plan, allocate, approve and execute ``job`` in the simulated cell."""
+    """Plan, allocate, approve and execute ``job`` in the simulated cell.
+
+    ``decider`` answers the Automated Monitor's questions (3.2.1); without it the scenario's
+    scripted answers do (``ScriptedHuman``)."""
     clock = clock or VirtualClock()
     bus = InProcessBus()
     recorder = _Recorder()
@@ -174,8 +186,11 @@ def run_job(
     world = SimulatedWorld(job.problem.state)
     rng = random.Random(seed)
     JobPlannerModule(bus, clock, job, limits or Limits())
-    AllocatorModule(bus, clock, resources, policy)
-    decider = ScriptedHuman(monitoring.scenario) if monitoring is not None else None
+    # with a learner, the DTA allocates by what has been learned so far, this run included
+    learned = getattr(monitoring.learner if monitoring else None, "resources", None)
+    AllocatorModule(bus, clock, learned or resources, policy)
+    if decider is None and monitoring is not None:
+        decider = ScriptedHuman(monitoring.scenario)
     HumanInterface(bus, clock, approver, decider)
     options = ExecutiveOptions(planner, policy, resources.handover_s, monitoring is not None)
     executive = Executive(bus, clock, scheduler, job, options)
@@ -215,14 +230,7 @@ def run_job(
             simulated,
             random.Random(rng.random()),
         )
-        learn = None
-        if monitoring.learner is not None:
-            learner = monitoring.learner
-
-            def learn(m: SubtaskCompleted, d: Dispatch) -> None:
-                from symbiont.allocation.learning import observation_of
-
-                learner.observe(observation_of(d, m))  # type: ignore[attr-defined]
+        learn = getattr(monitoring.learner, "observe", None)
 
         fixes = monitoring.fixes
         if fixes is None:
@@ -241,20 +249,23 @@ def run_job(
             log.close()
     end = recorder.end
     completed = isinstance(end, JobCompleted)
-    disagreements: tuple[str, ...] = ()
+    disagreements: list[str] = []
+    unobservable: list[str] = []
+    aside = monitor.set_aside if monitor is not None else frozenset()
     if monitoring is not None and sensors is not None:
         # 3.2.3: on every condition the sensors can see, the model says what a perfect
-        # reading of the true cell says (they cannot tell which object the gripper holds)
+        # reading of the true cell says (they cannot tell which object the gripper holds);
+        # what only a sensor set aside as faulty could tell is no longer seen
         truth = sensors.true_readings()
         model = monitoring.model
-        disagreements = tuple(
-            sorted(
-                str(c)
-                for c in frozenset(executive.world) | frozenset(world.true_state)
-                if model.monitorable(c)  # type: ignore[attr-defined]
-                and (c in executive.world) != model.holds(c, truth)  # type: ignore[attr-defined]
-            )
-        )
+        for c in sorted(frozenset(executive.world) | frozenset(world.true_state), key=str):
+            if not model.monitorable(c):  # type: ignore[attr-defined]
+                continue
+            seen = model.judge(c, truth, aside)  # type: ignore[attr-defined]
+            if seen is None:
+                unobservable.append(str(c))
+            elif (c in executive.world) != seen:
+                disagreements.append(str(c))
     bars = tuple(recorder.bars)
     handovers = sum(1 for a, b in zip(bars, bars[1:], strict=False) if a.resource != b.resource)
     return RunSummary(
@@ -273,7 +284,10 @@ def run_job(
         true_world=world.conditions(),
         incidents=tuple(monitor.incidents) if monitor else (),
         faults=tuple(injector.events) if injector else (),
-        disagreements=disagreements,
+        disagreements=tuple(disagreements),
+        unobservable=tuple(unobservable),
+        set_aside=tuple(sorted(aside)),
+        goal_reached=_holds_true(str(job.problem.goal), world),
     )
 
 

@@ -2,7 +2,7 @@
 
     symbiont plan JOB [--emt] [--tree] [--format text|json] [-o FILE]
     symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
-    symbiont check JOB
+    symbiont check JOB [--coverage rows|summary|none] [--planner NAME]
 
 Exit status: 0 success, 1 no plan found, 2 bad input (one ``FILE:LINE:COL: ...`` line).
 """
@@ -81,8 +81,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="one action per line (symbiont plan's text or JSON output also reads)",
     )
 
-    check = sub.add_parser("check", help="load a job's inputs and warn about suspicious rules")
+    check = sub.add_parser(
+        "check",
+        help="load a job's inputs, warn about suspicious rules, say what the sensors can monitor",
+    )
     _add_job_arguments(check)
+    check.add_argument(
+        "--coverage",
+        choices=("rows", "summary", "none"),
+        default="summary",
+        help="monitoring coverage of the plan's EMT (3.2.1): per row, per condition type, or not",
+    )
+    check.add_argument(
+        "--planner",
+        choices=sorted(PLANNERS),
+        default="goalstack",
+        help="the planner whose plan's EMT the coverage is of",
+    )
     add_allocate_command(sub)
     add_pddl_commands(sub)
     add_run_command(sub)
@@ -196,7 +211,30 @@ def _check(args: argparse.Namespace) -> int:
         f" conditions, goal {problem.goal}; {len(warnings)} warning"
         f"{'' if len(warnings) == 1 else 's'}"
     )
+    if args.coverage != "none":
+        _print_coverage(job, args.planner, per_row=args.coverage == "rows")
     return EXIT_OK
+
+
+def _print_coverage(job: Job, planner: str, per_row: bool) -> None:
+    """3.2.1: which conditions of the plan's EMT the job's sensor model can check. This is
+    information, not a verdict: only a malformed sensors file (bad input) changes the exit."""
+    from symbiont.monitoring.coverage import monitoring_coverage
+    from symbiont.monitoring.sensors import read_sensor_model
+
+    if job.inputs.sensors is None:
+        print("no sensor model: nothing is monitored")
+        return
+    model = read_sensor_model(job.inputs.sensors)
+    result = PLANNERS[planner].plan(job.problem, Limits())
+    if not result.solved:
+        print(
+            f"monitoring coverage not computed: no plan for {result.goal}"
+            f" ({result.planner}): {result.reason}"
+        )
+        return
+    coverage = monitoring_coverage(model, build_emt(result.steps))
+    sys.stdout.write(render.coverage_text(coverage, per_row))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,19 +1,23 @@
 """Printing plans, Execution Monitoring Tables and task trees, as text and as JSON.
 
 The text forms follow the report: the numbered plan of Appendix B, the table of Appendix C
-(with the ADD and DELETE lists its excerpt leaves out) and the tree of Fig. 2.
+(with the ADD and DELETE lists its excerpt leaves out) and the tree of Fig. 2; the monitoring
+coverage of an EMT (3.2.1) is a table per row or per condition type, and a total line.
 """
 
 from __future__ import annotations
 
 import io
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
 from symbiont.planning.problem import PlanResult
 from symbiont.planning.task_tree import TaskTree
+
+if TYPE_CHECKING:
+    from symbiont.monitoring.coverage import MonitoringCoverage
 
 
 def plan_text(result: PlanResult) -> str:
@@ -61,6 +65,70 @@ def tree_text(tree: TaskTree, width: int = 100) -> str:
     buf = io.StringIO()
     Console(file=buf, width=width, color_system=None, highlight=False).print(root, markup=False)
     return buf.getvalue()
+
+
+def coverage_total_line(coverage: MonitoringCoverage) -> str:
+    """'217 of 1306 conditions monitorable (At, Handempty, Grasped); unmonitorable types: ...'"""
+    total = coverage.total
+    line = f"{total.monitorable} of {total.total} conditions monitorable"
+    if coverage.monitored_types:
+        line += f" ({', '.join(coverage.monitored_types)})"
+    if coverage.partly_monitored_types:
+        line += f"; partly monitorable types: {', '.join(coverage.partly_monitored_types)}"
+    if coverage.unmonitorable_types:
+        line += f"; unmonitorable types: {', '.join(coverage.unmonitorable_types)}"
+    return line
+
+
+def coverage_text(coverage: MonitoringCoverage, per_row: bool = False, width: int = 200) -> str:
+    """A table of the coverage per condition type, or with ``per_row`` per EMT row (plan
+    numbers), each list's conditions as monitorable/total; then the total line."""
+    from rich import box  # rich loads only for what it draws
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(
+        title="Monitoring coverage (3.2.1)",
+        title_justify="left",
+        box=box.SIMPLE_HEAD,
+        show_edge=False,
+    )
+    if per_row:
+        table.add_column("#", justify="right")
+        table.add_column("subtask")
+    else:
+        table.add_column("condition type")
+    for heading in ("preconditions", "continuing", "add"):
+        table.add_column(heading, justify="right")
+    if per_row:
+        table.add_column("unmonitorable condition types")
+        order = {t.name: i for i, t in enumerate(coverage.types)}
+        for r in coverage.rows:
+            names = ", ".join(sorted({c.name for c in r.unmonitorable}, key=order.__getitem__))
+            table.add_row(
+                str(r.number),
+                str(r.subtask),
+                *(str(n) for n in (r.preconditions, r.continuing, r.add_list)),
+                names,
+            )
+    else:
+        table.add_column("monitorable")
+        for t in coverage.types:
+            if t.total.monitorable == t.total.total:
+                verdict = "yes"
+            else:
+                verdict = "no" if t.total.monitorable == 0 else "partly"
+                verdict += ": " + ", ".join(why.value for why in t.reasons)
+            table.add_row(
+                t.name, *(str(n) for n in (t.preconditions, t.continuing, t.add_list)), verdict
+            )
+    buf = io.StringIO()
+    console = Console(
+        file=buf, width=width, color_system=None, highlight=False, markup=False, emoji=False
+    )
+    console.print(table)
+    lines = [line.rstrip() for line in buf.getvalue().splitlines()]
+    return "\n".join([*lines, coverage_total_line(coverage)]) + "\n"
 
 
 def emt_json(emt: ExecutionMonitoringTable) -> list[dict[str, Any]]:

@@ -2,9 +2,15 @@
 
     symbiont run JOB [--approve] [--policy NAME] [--planner NAME] [--seed N]
                      [--realtime SPEED] [--gantt FILE.png] [--report FILE.json] [--runs DIR]
+                     [--scenario F] [--decide {ask,script}] [--no-monitor] [--no-learning]
 
 Without ``--approve`` the allocation is shown and the human is asked in the terminal; with
-no terminal to ask, ``--approve`` is required. Exit 0 when the job completes, 1 when it is
+no terminal to ask, ``--approve`` is required. The Automated Monitor's questions (3.2.1:
+ignore, reallocate or replan) are answered by ``--decide``: ``ask`` puts each one to the
+human in the terminal (``TerminalHuman``; without a terminal the answers are read from
+standard input, one a line), ``script`` takes the scenario's answers, then its default. The
+default is ``ask`` when the allocation is approved in the terminal (no ``--approve``) and the
+scenario scripts no answers, else ``script``. Exit 0 when the job completes, 1 when it is
 aborted, 2 on bad input.
 """
 
@@ -13,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -20,9 +27,12 @@ if TYPE_CHECKING:
     from rich.console import Console
 
     from symbiont.bus.messages import ApprovalRequested, Message, Override
-    from symbiont.execution.run import RunSummary
+    from symbiont.execution.modules import Decider
+    from symbiont.execution.run import Monitoring, RunSummary
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
+Question = TypeVar("Question")
+Answer = TypeVar("Answer")
 
 
 def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
@@ -44,6 +54,12 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
     p.add_argument("--report", type=Path, metavar="FILE.json", help="write the summary")
     p.add_argument("--runs", type=Path, default=Path("runs"), help="folder of event logs")
     p.add_argument("--scenario", type=Path, help="faults to inject and the human's answers")
+    p.add_argument(
+        "--decide",
+        choices=("ask", "script"),
+        help="who answers the Automated Monitor: the human in the terminal, or the scenario"
+        " (default: ask without --approve when the scenario scripts no answers, else script)",
+    )
     p.add_argument("--no-monitor", action="store_true", help="run without the Automated Monitor")
     p.add_argument(
         "--no-learning",
@@ -77,12 +93,13 @@ def run_run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
-    approver = approve_all if args.approve else _ask(console)
     clock = RealClock(args.realtime) if args.realtime else VirtualClock()
     monitoring, learner, learned_path = _monitoring(args, job, resources)
     if learner is not None:
         resources = learner.resources()
     progress = _Progress(console, bool(args.realtime))
+    approver = approve_all if args.approve else progress.paused(_ask(console))
+    decider = _decider(args, monitoring, console, progress)
     with progress:
         summary = run_job(
             job,
@@ -95,6 +112,7 @@ def run_run(args: argparse.Namespace) -> int:
             runs=args.runs,
             watch=progress.watch,
             monitoring=monitoring,
+            decider=decider,
         )
     _print_summary(console, summary)
     if learner is not None and learned_path is not None:
@@ -139,6 +157,20 @@ def _monitoring(args: argparse.Namespace, job: Any, resources: Any) -> tuple[Any
     return Monitoring(model, fixes, options, scenario, learner), learner, learned_path
 
 
+def _decider(
+    args: argparse.Namespace, monitoring: Monitoring | None, console: Console, progress: _Progress
+) -> Decider | None:
+    """The human in the terminal (``--decide ask``), or None: the scenario's answers (3.2.1)."""
+    if monitoring is None:
+        return None
+    scripted = args.approve or bool(monitoring.scenario.answers)
+    if (args.decide or ("script" if scripted else "ask")) == "script":
+        return None
+    from symbiont.interface.decide import TerminalHuman
+
+    return progress.paused(TerminalHuman(console))
+
+
 def _safe(name: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
 
@@ -181,6 +213,20 @@ class _Progress:
 
     def __exit__(self, *exc: object) -> None:
         self.progress.__exit__(None, None, None)
+
+    def paused(self, human: Callable[[Question], Answer]) -> Callable[[Question], Answer]:
+        """``human`` with the live view stopped while they answer (it draws over prompts)."""
+
+        def ask(request: Question) -> Answer:
+            if not self.progress.live.is_started:
+                return human(request)
+            self.progress.stop()
+            try:
+                return human(request)
+            finally:
+                self.progress.start()
+
+        return ask
 
     def watch(self, m: Message) -> None:
         from symbiont.bus.messages import Dispatch, PlanReady, SubtaskCompleted

@@ -106,6 +106,28 @@ class MonitoredCondition:
                 continue
         return False
 
+    def judge(self, readings: Mapping[str, Reading], unknown: frozenset[str]) -> bool | None:
+        """``holds`` when the sensors in ``unknown`` cannot be believed: ``True`` if some set
+        matches on the others alone, ``False`` if every set fails on them, else ``None``."""
+        if not unknown:
+            return self.holds(readings)
+        undecided = False
+        for checks in self.checks:
+            verdict: bool | None = True
+            try:
+                for sensor, check in checks:
+                    if sensor in unknown:
+                        verdict = None
+                    elif not check(readings[sensor]):
+                        verdict = False
+                        break
+            except (KeyError, TypeError, ValueError):
+                verdict = False
+            if verdict:
+                return True
+            undecided = undecided or verdict is None
+        return None if undecided else False
+
 
 _NOT_COMPILED = object()
 
@@ -216,6 +238,14 @@ class SensorModel:
             if m is None:
                 return False
         return m.holds(readings)
+
+    def judge(
+        self, condition: Condition, readings: Mapping[str, Reading], unknown: frozenset[str]
+    ) -> bool | None:
+        """``holds`` with the sensors in ``unknown`` set aside: ``None`` when the rest cannot
+        tell (``MonitoredCondition.judge``); ``None`` for an unmonitorable condition."""
+        m = self.monitor(condition)
+        return None if m is None else m.judge(readings, unknown)
 
     def violated(
         self, conditions: Iterable[Condition], readings: Mapping[str, Reading]
