@@ -20,7 +20,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 soak: $(STAMP)
-	$(BIN)/python -m pytest -q -s -m soak tests/execution/test_monitored_runs.py
+	$(BIN)/python benchmarks/soak.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
@@ -31,6 +31,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/allocator.py
 	$(BIN)/python benchmarks/run_cranfield.py
 	$(BIN)/python benchmarks/planners.py
+	$(BIN)/python benchmarks/monitoring.py
+	$(BIN)/python benchmarks/recovery.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

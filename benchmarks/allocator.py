@@ -19,16 +19,9 @@ leave it on). It prints a table and writes ``benchmarks/results/allocator.json``
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import functools
-import gc
-import json
-import os
-import platform
 import statistics
-import subprocess
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +34,8 @@ from symbiont.allocation.resources import Resources, read_resources
 from symbiont.job import load_job, read_job_file
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.task_tree import Subtask, TaskTree, build_task_tree
+
+from _common import machine, measure, stats, write_results
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "cranfield"
@@ -71,44 +66,8 @@ def synthetic_tree(base: TaskTree, n: int) -> TaskTree:
     return TaskTree(f"{base.job} x {n / len(base.subtasks):.1f}", tuple(subtasks))
 
 
-def measure(run: Callable[[], Allocation], repeats: int, keep_gc: bool) -> list[float]:
-    run()  # warm-up
-    samples = []
-    for _ in range(repeats):
-        gc.collect()
-        if not keep_gc:
-            gc.disable()
-        try:
-            start = time.perf_counter()
-            run()
-            samples.append(time.perf_counter() - start)
-        finally:
-            gc.enable()
-    return samples
-
-
 def default_repeats(n: int) -> int:
     return max(5, min(51, 200_000 // n))
-
-
-def machine() -> dict[str, Any]:
-    def git(*args: str) -> str:
-        try:
-            out = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
-        except OSError:
-            return ""
-        return out.stdout.strip()
-
-    return {
-        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "implementation": platform.python_implementation(),
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "git_revision": git("rev-parse", "HEAD"),
-        "git_dirty": bool(git("status", "--porcelain", "src")),
-    }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -148,10 +107,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "n": n,
                     "operation": op,
                     "subtasks_allocated": subtasks,
-                    "repeats": repeats,
-                    "median_ms": median * 1e3,
-                    "min_ms": min(samples) * 1e3,
-                    "max_ms": max(samples) * 1e3,
+                    **stats(samples),
                     "us_per_subtask": median * 1e6 / subtasks,
                     "expected_makespan_s": result.expected_makespan_s,
                     "handovers": result.handovers,
@@ -203,8 +159,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "machine": machine(),
             "results": rows,
         }
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(json.dumps(out, indent=2) + "\n")
+        write_results(args.output, out)
         print(f"wrote {args.output}")
     return 0
 

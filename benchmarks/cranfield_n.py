@@ -27,14 +27,9 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import datetime as dt
 import gc
 import json
-import os
-import platform
 import pstats
-import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -50,6 +45,8 @@ from symbiont.job import load_job, read_job_file
 from symbiont.planning.emt import build_emt
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.task_tree import build_task_tree
+
+from _common import machine, measure, stats, write_results
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "cranfield"
@@ -384,37 +381,22 @@ def default_repeats(n: int) -> int:
     return max(7, min(200, round(200 * 17 / n)))
 
 
-def measure(folder: Path, repeats: int, keep_gc: bool) -> dict[str, Any]:
-    pipeline(folder)  # warm-up, untimed
-    samples: dict[str, list[float]] = {p: [] for p in ("total", *PHASES)}
-    was_enabled = gc.isenabled()
-    try:
-        for _ in range(repeats):
-            gc.collect()
-            if not keep_gc:
-                gc.disable()
-            try:
-                t, *_ = pipeline(folder)
-            finally:
-                if was_enabled:
-                    gc.enable()
-            samples["total"].append(t[4] - t[0])
-            for i, phase in enumerate(PHASES):
-                samples[phase].append(t[i + 1] - t[i])
-    finally:
-        if was_enabled:
-            gc.enable()
+def time_pipeline(folder: Path, repeats: int, keep_gc: bool) -> dict[str, Any]:
+    """Median, quartiles and extremes of the total and of each phase over ``repeats`` runs."""
+    boundaries: list[list[float]] = []
+
+    def run() -> None:
+        t, *_ = pipeline(folder)
+        boundaries.append(t)
+
+    measure(run, repeats, keep_gc)
+    timed = boundaries[1:]  # the first run is measure's untimed warm-up
+    samples = {"total": [t[4] - t[0] for t in timed]}
+    for i, phase in enumerate(PHASES):
+        samples[phase] = [t[i + 1] - t[i] for t in timed]
     out: dict[str, Any] = {"repeats": repeats}
     for phase, xs in samples.items():
-        ms = sorted(x * 1e3 for x in xs)
-        q = statistics.quantiles(ms, n=4) if len(ms) >= 2 else [ms[0]] * 3
-        out[phase] = {
-            "median_ms": statistics.median(ms),
-            "min_ms": ms[0],
-            "p25_ms": q[0],
-            "p75_ms": q[2],
-            "max_ms": ms[-1],
-        }
+        out[phase] = {k: v for k, v in stats(xs).items() if k != "repeats"}
     out["total"]["samples_ms"] = [round(x * 1e3, 6) for x in samples["total"]]
     return out
 
@@ -422,29 +404,6 @@ def measure(folder: Path, repeats: int, keep_gc: bool) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------
 # Reporting
 # --------------------------------------------------------------------------------------------
-
-
-def machine() -> dict[str, Any]:
-    def git(*args: str) -> str:
-        try:
-            r = subprocess.run(
-                ["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=10, check=False
-            )
-        except (OSError, subprocess.SubprocessError):
-            return ""
-        return r.stdout.strip() if r.returncode == 0 else ""
-
-    return {
-        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "python": sys.version.split()[0],
-        "implementation": platform.python_implementation(),
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "processor": platform.processor(),
-        "cpu_count": os.cpu_count(),
-        "git_revision": git("rev-parse", "HEAD"),
-        "git_dirty": bool(git("status", "--porcelain", "--", "src")),
-    }
 
 
 def per_step_us(row: dict[str, Any]) -> float:
@@ -537,12 +496,12 @@ def profile(
                 finally:
                     prof.disable()
                     gc.enable()
-            stats = pstats.Stats(prof)
-            entries = stats.stats  # type: ignore[attr-defined]
+            profiled = pstats.Stats(prof)
+            entries = profiled.stats  # type: ignore[attr-defined]
             # Shares are of the pipeline's own cumulative time (profiler overhead inflates both).
             total = max(
                 (v[3] for k, v in entries.items() if k[2] == "pipeline" and k[0] == __file__),
-                default=stats.total_tt,  # type: ignore[attr-defined]
+                default=profiled.total_tt,  # type: ignore[attr-defined]
             )
             table = Table(title=f"cProfile, N={n}, {runs} runs: top {top} by {by} time")
             for col in ("own %", "cum %", "calls/run", "function", "where"):
@@ -561,7 +520,7 @@ def profile(
             console.print(table)
             if out_dir is not None:
                 out_dir.mkdir(parents=True, exist_ok=True)
-                stats.dump_stats(str(out_dir / f"cranfield_n{n}.prof"))
+                profiled.dump_stats(str(out_dir / f"cranfield_n{n}.prof"))
 
 
 def _short(file: str) -> str:
@@ -624,7 +583,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             facts = check(n, folder, args.expected_plan)
             repeats = args.repeats or default_repeats(n)
             console.print(f"[dim]N={n}: plan checked ({facts['steps']} steps); {repeats} runs…[/]")
-            rows.append({"n": n, **facts, **measure(folder, repeats, args.keep_gc)})
+            rows.append({"n": n, **facts, **time_pipeline(folder, repeats, args.keep_gc)})
             rows[-1]["per_step_us"] = per_step_us(rows[-1])
         ref = next((r for r in rows if r["n"] == 17), rows[0])
         for r in rows:
@@ -646,8 +605,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     ok = render(console, results, baseline)
     if not args.no_output:
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+        write_results(args.output, results)
         console.print(f"[dim]wrote {args.output}[/]")
     return 1 if args.strict and not ok else 0
 

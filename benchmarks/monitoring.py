@@ -34,14 +34,8 @@ warm-up run, the garbage collector collected before and disabled during each run
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import gc
-import json
-import os
-import platform
 import random
 import statistics
-import subprocess
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -60,6 +54,8 @@ from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.steps import apply_step
 from symbiont.planning.validate import validate_plan
 from symbiont.planning.world import WorldModel
+
+from _common import machine, measure, write_results
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "cranfield"
@@ -119,22 +115,6 @@ class Cell:
         return [(a if i % 2 == 0 else b).read() for i in range(n)]
 
 
-def time_runs(run: Callable[[], object], repeats: int, keep_gc: bool) -> list[float]:
-    run()  # warm-up
-    samples = []
-    for _ in range(repeats):
-        gc.collect()
-        if not keep_gc:
-            gc.disable()
-        try:
-            start = time.perf_counter()
-            run()
-            samples.append(time.perf_counter() - start)
-        finally:
-            gc.enable()
-    return samples
-
-
 def check_frames(
     model: SensorModel, work: Sequence[tuple[tuple[Condition, ...], Frame]], frames: int
 ) -> Callable[[], int]:
@@ -164,26 +144,6 @@ def compile_cost(cell: Cell, repeats: int) -> float:
             fresh.monitor(c)
         samples.append((time.perf_counter() - start) / len(conditions))
     return statistics.median(samples) * 1e6
-
-
-def machine() -> dict[str, Any]:
-    def git(*args: str) -> str:
-        try:
-            out = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
-        except OSError:
-            return ""
-        return out.stdout.strip()
-
-    return {
-        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "implementation": platform.python_implementation(),
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "git_revision": git("rev-parse", "HEAD"),
-        "git_dirty": bool(git("status", "--porcelain", "src")),
-    }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -226,7 +186,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     results: list[dict[str, Any]] = []
     for name, k, work in workloads:
         run = check_frames(model, work, args.frames)
-        samples = time_runs(run, args.repeats, args.keep_gc)
+        samples = measure(run, args.repeats, args.keep_gc)
         median = statistics.median(samples)
         checks = sum(len(work[i % len(work)][0]) for i in range(args.frames))
         held = run()
@@ -262,7 +222,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 held += holds(c, frame)
         return held
 
-    samples = time_runs(read_and_check, args.repeats, args.keep_gc)
+    samples = measure(read_and_check, args.repeats, args.keep_gc)
     median = statistics.median(samples)
     results.append(
         {
@@ -332,8 +292,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "machine": machine(),
             "results": results,
         }
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(json.dumps(out, indent=2) + "\n")
+        write_results(args.output, out)
         print(f"wrote {args.output}")
     return 1 if args.strict and not met else 0
 

@@ -20,7 +20,6 @@ import argparse
 import importlib.util
 import json
 import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -28,19 +27,17 @@ import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from rich.console import Console
 from rich.table import Table
 
+import cranfield_n
+from _common import machine, write_results
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
-sys.path.insert(0, str(HERE))
-
-import cranfield_n  # noqa: E402
-
 DEFAULT_SIZES = (6, 8, 17, 50, 100, 200, 500)
 EXAMPLES = ("pin-kitting", "sussman", "gripper", "blocksworld")
 OURS = ("goalstack", "search", "optimal")
@@ -228,16 +225,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         console.print(f"{name} …")
         runs += bench_instance(job, name, args.timeout, skip)
     render(console, runs)
-    args.output.parent.mkdir(parents=True, exist_ok=True)
+    m = machine()
     record: dict[str, Any] = {
-        "date": datetime.now(UTC).isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "cpus": os.cpu_count(),
+        "date": m["date"],
+        "python": m["python"],
+        "platform": m["platform"],
+        "cpus": m["cpu_count"],
+        "machine": m,
         "timeout_s": args.timeout,
         "runs": [asdict(r) for r in runs],
     }
-    args.output.write_text(json.dumps(record, indent=1) + "\n")
+    write_results(args.output, record)
     console.print(f"wrote {args.output}")
     return 0
 

@@ -29,16 +29,9 @@ it on). It prints a table and writes ``benchmarks/results/recovery.json``.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import functools
-import gc
-import json
-import os
-import platform
 import statistics
-import subprocess
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -57,6 +50,8 @@ from symbiont.planning.world import WorldModel
 from symbiont.recovery.fixes import PlanFixes, read_plan_fixes
 from symbiont.recovery.repair import Recovery, RecoveryKind, recover
 
+from _common import machine, measure, stats, write_results
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "cranfield"
 DEFAULT_OUTPUT = ROOT / "benchmarks" / "results" / "recovery.json"
@@ -66,22 +61,6 @@ MOVE_TO_JIG_AXIS = 11
 LATE = 82
 """Step 83, ``Insert(Small_pin_3,Casing_1_top_side_left_hole)``: a pin in the hand."""
 FIX_TARGET_S = 0.005
-
-
-def measure(run: Callable[[], object], repeats: int, keep_gc: bool) -> list[float]:
-    run()  # warm-up
-    samples = []
-    for _ in range(repeats):
-        gc.collect()
-        if not keep_gc:
-            gc.disable()
-        try:
-            start = time.perf_counter()
-            run()
-            samples.append(time.perf_counter() - start)
-        finally:
-            gc.enable()
-    return samples
 
 
 def world_after(
@@ -99,38 +78,6 @@ def world_after(
     for c in add:
         world.add(c)
     return tuple(world)
-
-
-def stats(samples: Sequence[float]) -> dict[str, Any]:
-    q = statistics.quantiles(samples, n=4) if len(samples) > 1 else [samples[0]] * 3
-    return {
-        "repeats": len(samples),
-        "median_ms": statistics.median(samples) * 1e3,
-        "p25_ms": q[0] * 1e3,
-        "p75_ms": q[2] * 1e3,
-        "min_ms": min(samples) * 1e3,
-        "max_ms": max(samples) * 1e3,
-    }
-
-
-def machine() -> dict[str, Any]:
-    def git(*args: str) -> str:
-        try:
-            out = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
-        except OSError:
-            return ""
-        return out.stdout.strip()
-
-    return {
-        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "implementation": platform.python_implementation(),
-        "platform": platform.platform(),
-        "cpu_count": os.cpu_count(),
-        "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None,
-        "git_revision": git("rev-parse", "HEAD"),
-        "git_dirty": bool(git("status", "--porcelain", "src")),
-    }
 
 
 def expect(
@@ -298,8 +245,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "machine": machine(),
             "rows": rows,
         }
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(json.dumps(out, indent=1) + "\n")
+        write_results(args.output, out)
     return 0
 
 

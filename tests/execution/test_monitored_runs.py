@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import random
 from dataclasses import replace
 from pathlib import Path
 
@@ -10,10 +9,11 @@ import pytest
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.log import read_events
-from symbiont.bus.messages import Dispatch, PlanRevised
+from symbiont.bus.messages import Dispatch, PlanRevised, SubtaskCompleted
 from symbiont.execution.monitor import MonitorOptions
 from symbiont.execution.run import Monitoring, RunSummary, run_job
 from symbiont.execution.scenario import Fault, Scenario, read_scenario
+from symbiont.execution.soak import REACHED, soak
 from symbiont.monitoring.sensors import read_sensor_model
 from symbiont.recovery.fixes import PlanFixes, read_plan_fixes
 
@@ -111,38 +111,18 @@ def test_a_stuck_sensor_is_detected() -> None:
     assert s.incidents and s.incidents[0].decision == "ignore"
 
 
-@pytest.mark.soak
+@pytest.mark.slow
 def test_soak_random_fault_scenarios() -> None:
-    """Every run reaches the goal or stops with a reason; never an exception or a bad model."""
-    rng = random.Random(2026)
-    outcomes = {"completed": 0, "aborted": 0}
-    for i in range(500):
-        faults = []
-        if rng.random() < 0.6:
-            faults.append(Fault("drop", action="Move_Arm", probability=rng.uniform(0.0, 0.08)))
-        if rng.random() < 0.4:
-            faults.append(Fault("miss", action="Grasp", probability=rng.uniform(0.0, 0.1)))
-        if rng.random() < 0.2:
-            faults.append(
-                Fault("slow", resource=rng.choice(["human", "robot"]), factor=rng.uniform(1, 8))
-            )
-        if rng.random() < 0.1:
-            faults.append(
-                Fault(
-                    "stuck",
-                    sensor=rng.choice(["tactile", "gripper_width"]),
-                    step=rng.randint(1, 119),
-                )
-            )
-        answers = tuple(rng.choice(["replan", "replan", "reallocate", "ignore"]) for _ in range(6))
-        scenario = Scenario(tuple(faults), answers, rng.choice(["replan", "ignore"]))
-        s = monitored(scenario, seed=i)
-        assert s.completed or s.reason, i
-        if s.completed and not any(f.kind == "stuck" for f in s.faults):
-            assert not s.disagreements, (i, s.disagreements)
-        outcomes["completed" if s.completed else "aborted"] += 1
-    print(f"soak: {outcomes}")
-    assert outcomes["completed"] > 0
+    """500 seeded random fault scenarios: every run reaches the goal or stops with a reason;
+    never an exception, never a model that disagrees with the cell (benchmarks/soak.py
+    prints the table)."""
+    report = soak(JOB, RESOURCES, Monitoring(MODEL, FIXES), runs=500)
+    counts = report.counts()
+    print(f"soak: {dict(counts)}")
+    assert not report.problems, [(r.index, r.problem) for r in report.problems]
+    assert sum(counts.values()) == 500
+    assert counts[REACHED] > 400  # most faults are recovered from
+    assert set(report.fault_counts()) == {"drop", "miss", "slow", "stuck"}
 
 
 def test_monitoring_is_reproducible_from_the_seed() -> None:
@@ -152,3 +132,96 @@ def test_monitoring_is_reproducible_from_the_seed() -> None:
     assert [replace(i, latency_s=0) for i in a.incidents] == [
         replace(i, latency_s=0) for i in b.incidents
     ]
+
+
+# -- detection: each fault kind at the first sample after it shows in the readings ----------
+
+
+def _dispatches(s: RunSummary) -> dict[int, Dispatch]:
+    assert s.log is not None
+    return {m.subtask_id: m for m in read_events(s.log) if isinstance(m, Dispatch)}
+
+
+def _completions(s: RunSummary) -> dict[int, float]:
+    assert s.log is not None
+    return {m.subtask_id: m.time_s for m in read_events(s.log) if isinstance(m, SubtaskCompleted)}
+
+
+def test_a_drop_is_detected_at_the_first_sample_in_its_subtask(tmp_path: Path) -> None:
+    s = monitored(Scenario(faults=(Fault("drop", step=12, at=0.3),)), runs=tmp_path)
+    (fault,) = s.faults
+    first = s.incidents[0]
+    assert (first.subtask_id, first.check) == (fault.subtask_id, "continuing")
+    assert first.condition == "Grasped(Lever)"
+    assert 0 < first.time_s - fault.time_s <= MonitorOptions().sample_s
+    assert s.completed and s.goal_reached
+
+
+def test_a_missed_grasp_is_detected_when_its_subtask_ends(tmp_path: Path) -> None:
+    s = monitored(Scenario(faults=(Fault("miss", step=3),)), runs=tmp_path)
+    (fault,) = s.faults
+    first = s.incidents[0]
+    assert (first.subtask_id, first.check, first.condition) == (
+        fault.subtask_id,
+        "add",
+        "Grasped(Casing1)",
+    )
+    assert first.time_s == _completions(s)[fault.subtask_id]
+    assert s.completed and s.goal_reached
+
+
+def test_an_overrun_is_detected_at_the_first_sample_past_the_limit(tmp_path: Path) -> None:
+    options = MonitorOptions()
+    scenario = Scenario(faults=(Fault("slow", resource="robot", factor=8.0),))
+    s = monitored(scenario, runs=tmp_path)
+    first = s.incidents[0]
+    assert first.check == "time"
+    d = _dispatches(s)[first.subtask_id]
+    assert d.resource == "robot"
+    limit = d.expected_s * (1 + options.time_tolerance)
+    late = first.time_s - (d.time_s + limit)
+    assert 0 < late <= options.sample_s
+
+
+@pytest.mark.parametrize(
+    ("sensor", "step", "condition"),
+    [
+        ("tactile", 10, "Grasped(Lever)"),  # stuck at 0 through Grasp(Lever)
+        ("gripper_width", 10, "Grasped(Lever)"),  # stuck open at 8 cm: fits Grasped; then
+        ("tactile", 12, "Handempty"),  # stuck at 1 from the move on: fails Release's Handempty
+    ],
+)
+def test_a_stuck_sensor_is_diagnosed_and_set_aside(
+    sensor: str, step: int, condition: str, tmp_path: Path
+) -> None:
+    s = monitored(Scenario(faults=(Fault("stuck", sensor=sensor, step=step),)), runs=tmp_path)
+    sensor_incidents = [i for i in s.incidents if i.check == "sensor"]
+    if sensor == "gripper_width":
+        # open at 8 cm, it reads as the report's Grasped {1, >0} wants, and as Handempty's
+        # V_2^1 (tactile 0): nothing the V sets check ever fails, so nothing is set aside
+        assert not s.incidents and s.goal_reached and not s.disagreements
+        return
+    (first,) = sensor_incidents
+    assert first.condition == condition and sensor in first.detail
+    assert s.set_aside == (sensor,)
+    assert s.completed and s.goal_reached and not s.disagreements
+
+
+def test_a_noisy_sensor_is_set_aside_at_its_first_wrong_reading(tmp_path: Path) -> None:
+    scenario = Scenario(faults=(Fault("noise", sensor="tactile", sigma=1.0, step=10),))
+    s = monitored(scenario, runs=tmp_path)
+    (fault,) = s.faults
+    assert s.incidents and s.incidents[0].check == "sensor"
+    assert s.incidents[0].time_s >= fault.time_s
+    assert s.set_aside == ("tactile",)
+    assert s.completed and not s.disagreements
+
+
+def test_an_ignored_drop_is_not_taken_for_a_placed_part() -> None:
+    """The human ignores the dropped Lever: the Place that follows cannot have happened, so
+    the model must not say the lever is placed -- the Monitor asks again, the human says
+    replan, and the job completes in the cell, not just in the model."""
+    scenario = Scenario(faults=(Fault("drop", step=12),), answers=("ignore",))
+    s = monitored(scenario)
+    assert [i.decision for i in s.incidents][:2] == ["ignore", "replan"]
+    assert s.completed and s.goal_reached and not s.disagreements

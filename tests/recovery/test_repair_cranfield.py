@@ -169,6 +169,21 @@ def test_no_fix_and_no_valid_remainder_replans_completely(planner: str) -> None:
     assert "no remainder of the plan is valid" in r.reason
     assert_reaches_goal(r, world)
     assert "Release(Lever)" in r.plan  # the hand must be emptied first
+    # planned to the kernel of the interrupted step, then the old plan from there (3.1)
+    assert "steps to the kernel of step 12" in r.reason
+    new = len(r.actions) - (len(PLAN) - JIG_AXIS_MOVE)
+    assert 0 < new <= 10
+    assert r.plan[new:] == tuple(str(s.name) for s in PLAN[JIG_AXIS_MOVE:])
+
+
+def test_when_the_kernel_cannot_be_reached_the_goal_is_planned_for() -> None:
+    """The hand jams (nothing grasped, not empty): no plan reaches the kernel of step 12,
+    so a complete replan is tried before recovery gives up, and the reason says both."""
+    world = world_after(JIG_AXIS_MOVE, remove=["Grasped(Lever)"])
+    r = recover(CRANFIELD, world, PLAN, JIG_AXIS_MOVE, None, FIXES, planner="goalstack")
+    assert r.kind is RecoveryKind.FAILED
+    assert "no plan to the kernel of step 12" in r.reason
+    assert "goalstack found no plan from the current world" in r.reason
 
 
 def test_recovery_fails_with_a_reason_when_nothing_reaches_the_goal() -> None:

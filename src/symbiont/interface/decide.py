@@ -5,7 +5,7 @@ to do. ``TerminalHuman`` is the ``Decider`` that puts the question to a person:
 
     waits for a HumanDecisionRequested (through the HumanInterface module)
       shows the simulated time, the subtask, its resource, the problem and the condition
-      asks "ignore, reallocate or replan?" until the answer is one of those
+      asks "ignore, reallocate or replan?" until the answer is one of those (any case)
       returns it; an empty line (or the end of the input) takes the default, replan
 
 It is the terminal's counterpart of the scenario's ``ScriptedHuman``
@@ -44,8 +44,9 @@ class TerminalHuman:
         )
         if request.condition:
             self.console.print(f"  condition: {escape(request.condition)}")
-        choices = list(request.options)
-        prompt = Prompt("What now?", console=self.console, choices=choices)
+        prompt = Prompt(
+            "What now?", console=self.console, choices=list(request.options), case_sensitive=False
+        )
         try:
             return prompt(default=self.default, stream=self.stream)
         except EOFError:

@@ -134,6 +134,25 @@ def replay_suffix(
     return tuple(plan[start:]) if regression.holds else None
 
 
+def kernel_of(
+    problem: PlanningProblem, plan: Sequence[PlanStep], k: int
+) -> tuple[Requirement, ...] | None:
+    """K_k, the kernel of ``plan[k:]``: the requirements a world must meet for it to replay
+    to the goal, in the order the regression meets them; ``None`` if no world can meet
+    them or a step from ``k`` on is not determined (the kernel would not be exact). A plan
+    from the current world to a world where every requirement ``holds``, followed by
+    ``plan[k:]``, reaches the goal."""
+    if last_undetermined(problem.rules, plan) >= k:
+        return None
+    regression = _Regression(problem.goal, WorldModel(), Unifier(problem.types))
+    for j in range(len(plan) - 1, k - 1, -1):
+        regression.back(plan[j])
+        if regression.impossible:
+            return None
+    patterns = (r for by_name in regression.patterns.values() for r in by_name)
+    return (*(Requirement(c) for c in regression.ground), *patterns)
+
+
 def last_undetermined(rules: RuleSet, plan: Sequence[PlanStep]) -> int:
     """Index of the last step of ``plan`` that is not determined by its header, else -1."""
     verdict: dict[tuple[str, int], bool] = {}

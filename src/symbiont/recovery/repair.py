@@ -12,7 +12,11 @@ The remedies, in order:
 2. **KERNEL** (beyond the report, ``kernel``): the latest step of the existing plan from which
    its remainder is still valid in the current world -- later than the interrupted step when
    the world is already further on, earlier when work must be redone.
-3. **REPLAN**: a complete plan from the current world model, by a planner of ``PLANNERS``.
+3. **REPLAN**: a new plan from the current world model, by a planner of ``PLANNERS``: first
+   to the kernel of the interrupted step -- a plan that puts back what the rest of the old
+   plan needs (``kernel.kernel_of``), followed by that rest, re-using all of it (3.1: "to the
+   fullest extent possible") and far cheaper than planning the whole job again; else a
+   complete plan to the goal.
 
 The interrupted step is where execution stands: the first step of the plan not completed. A
 violated PRECONDITION or CONTINUING CONDITION stops that step, so the fix goes before it and
@@ -36,15 +40,15 @@ import time
 from collections.abc import Sequence, Set
 from dataclasses import dataclass, replace
 
-from symbiont.language.terms import Condition
-from symbiont.planning.problem import Limits, PlanningProblem
+from symbiont.language.terms import Condition, Operator, RuleSet
+from symbiont.planning.problem import Limits, Planner, PlanningProblem
 from symbiont.planning.registry import PLANNERS
 from symbiont.planning.steps import PlanStep, matches_pattern
 from symbiont.planning.unify import Unifier
 from symbiont.planning.validate import validate_plan
 from symbiont.planning.world import WorldModel
 from symbiont.recovery.fixes import ConditionCheck, PlanFixes, RecognisedEvent
-from symbiont.recovery.kernel import last_undetermined, latest_kernel, replay_suffix
+from symbiont.recovery.kernel import kernel_of, last_undetermined, latest_kernel, replay_suffix
 
 
 class RecoveryKind(enum.Enum):
@@ -188,6 +192,15 @@ def recover(
     if chosen is None:
         notes.append(f"no planner is named {planner!r} (known: {', '.join(PLANNERS)})")
         return done(RecoveryKind.FAILED, ())
+    repaired = _plan_to_kernel(here, plan, interrupted, chosen, limits)
+    if not isinstance(repaired, str):
+        made, rest = repaired
+        notes.append(
+            f"{planner} planned {made} steps to the kernel of {_step(plan, interrupted)};"
+            f" the plan goes on from there"
+        )
+        return done(RecoveryKind.REPLAN, rest)
+    notes.append(repaired)
     result = chosen.plan(here, limits)
     if not result.solved:
         notes.append(f"{planner} found no plan from the current world: {result.reason}")
@@ -230,6 +243,39 @@ def _try_fix(
         where = _step(plan, resume)
         return f"{name}: the plan does not replay from {where} after its plan fix"
     return v.steps, (*v.steps, *rest)
+
+
+KERNEL_GOAL = Condition("Kernel_holds", ())
+"""The goal of a plan to a kernel: added by an operator whose preconditions are the kernel."""
+
+
+def _plan_to_kernel(
+    here: PlanningProblem,
+    plan: Sequence[PlanStep],
+    k: int,
+    chosen: Planner,
+    limits: Limits | None,
+) -> tuple[int, tuple[PlanStep, ...]] | str:
+    """A plan from the current world to K_k, then ``plan[k:]``, as it replays: the number of
+    new steps and the whole remainder; or why there is none."""
+    where = _step(plan, k)
+    kernel = kernel_of(here, plan, k) if k < len(plan) else None
+    if not kernel:
+        return f"no kernel of {where} to plan to"
+    wanted = tuple(dict.fromkeys(r.pattern for r in kernel))
+    reach = Operator(Condition("Reach_kernel", ()), wanted, (), (KERNEL_GOAL,), len(here.rules))
+    to_kernel = replace(here, rules=RuleSet((*here.rules, reach)), goal=KERNEL_GOAL)
+    result = chosen.plan(to_kernel, limits)
+    if not result.solved:
+        return f"no plan to the kernel of {where}: {result.reason}"
+    names = [s.name for s in result.steps if s.operator is not reach]
+    v = validate_plan(here, names)
+    if not v.ok and v.failed_step <= len(names):
+        return f"the plan to the kernel of {where} does not replay: {v.reason}"
+    reached, unifier = WorldModel(v.final_state), Unifier(here.types)
+    if not all(r.holds(reached, unifier) for r in kernel):  # a guard the plan went against
+        return f"the plan to the kernel of {where} leaves it unmet"
+    return len(names), (*v.steps, *plan[k:])
 
 
 def _check_of(plan: Sequence[PlanStep], interrupted: int, violated: Condition) -> ConditionCheck:
