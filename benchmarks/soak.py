@@ -20,7 +20,6 @@ import sys
 import time
 from pathlib import Path
 
-from _common import machine, write_results
 from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
@@ -31,6 +30,8 @@ from symbiont.execution.soak import SoakRun, soak
 from symbiont.job import load_job
 from symbiont.monitoring.sensors import read_sensor_model
 from symbiont.recovery.fixes import read_plan_fixes
+
+from _common import machine, write_results
 
 ROOT = Path(__file__).resolve().parent.parent
 CRANFIELD = ROOT / "examples" / "cranfield"

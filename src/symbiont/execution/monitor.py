@@ -201,7 +201,7 @@ class AutomatedMonitor:
         self, c: Condition, readings: Mapping[str, object], aside: frozenset[str] | None = None
     ) -> bool | None:
         """Whether ``c`` holds on the sensors believed; ``None``: they cannot tell."""
-        return self.model.judge(c, readings, self.set_aside if aside is None else aside)  # type: ignore[attr-defined,no-any-return]
+        return self.model.judge(c, readings, self.set_aside if aside is None else aside)  # type: ignore[attr-defined]
 
     def _violated(
         self, conditions: Sequence[Condition]
@@ -581,9 +581,7 @@ class AutomatedMonitor:
                 )
             )
 
-    def _took_effect(
-        self, steps: Sequence[PlanStep], world: WorldModel
-    ) -> tuple[PlanStep, ...]:
+    def _took_effect(self, steps: Sequence[PlanStep], world: WorldModel) -> tuple[PlanStep, ...]:
         """The elements of a finished subtask that can have happened, their lists applied to
         ``world``: up to the first with a precondition the model says is false.
         An action does not happen in a world where it cannot (the simulated cell's rule):

@@ -140,9 +140,7 @@ def soak(
         )
         start = time.perf_counter()
         try:
-            summary: RunSummary | None = run_job(
-                job, resources, seed=i, runs=None, monitoring=each
-            )
+            summary: RunSummary | None = run_job(job, resources, seed=i, runs=None, monitoring=each)
             error = ""
         except Exception as e:  # noqa: BLE001 -- the soak reports every exception as a bug
             summary, error = None, f"{type(e).__name__}: {e}"
@@ -168,4 +166,3 @@ _KINDS = (
     ("no recovery from", "no recovery"),
     ("the human did not approve", "the human rejected the revised plan"),
 )
-

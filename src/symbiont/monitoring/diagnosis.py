@@ -82,9 +82,7 @@ def diagnose(
         )
         verdicts: list[tuple[int, int, str, Condition | None, tuple[str, ...]]] = []
         for state in (None, *instances):
-            wrong = tuple(
-                s.name for s in group if not _agrees(model, s, state, readings, unifier)
-            )
+            wrong = tuple(s.name for s in group if not _agrees(model, s, state, readings, unifier))
             if not wrong:
                 break
             believed = (state in expected) if state else not any(i in expected for i in instances)
