@@ -329,8 +329,16 @@ def incident_lines(s: RunSummary) -> list[str]:
             f"problem at {i.time_s:.1f} s in subtask {i.subtask_id}: {what} {i.detail}".rstrip()
             + f"; human: {i.decision or '-'}{recovery}"
         )
+    if s.set_aside:
+        lines.append(
+            f"sensors set aside as faulty: {', '.join(s.set_aside)}; what only they could see"
+            " was taken from the plan"
+            + (f" (not checked at the end: {', '.join(s.unobservable)})" if s.unobservable else "")
+        )
     if s.disagreements:
         lines.append(f"world model disagrees with the cell on: {', '.join(s.disagreements)}")
+    if s.completed and not s.goal_reached:
+        lines.append("the goal does not hold in the simulated cell: a fault went unseen")
     return lines
 
 
@@ -366,6 +374,9 @@ def report_json(s: RunSummary) -> dict[str, Any]:
             for i in s.incidents
         ],
         "disagreements": list(s.disagreements),
+        "sensors_set_aside": list(s.set_aside),
+        "unobservable": list(s.unobservable),
+        "goal_reached_in_cell": s.goal_reached,
         "subtasks": [
             {
                 "id": b.subtask_id,
