@@ -15,9 +15,10 @@ call, from the violated condition to the new remainder of the plan -- on these f
 * **replan**: Casing1 knocked off the jig (during step 12, and during step 83 with a pin in
   the hand), no event, no valid remainder: a complete replan with each planner, against
   the original planning time of the same planner on the job (from the initial state).
-  Target: the replan under it. The planner's own time from the current world is shown too:
-  the rest of a replan is the kernel search that fails first and the check that the new
-  plan replays.
+  Target: the replan under it. The planner's own time for a complete plan from the current
+  world is shown too: a replan first plans to the kernel of the interrupted step and goes on
+  with the rest of the old plan (3.1, "to the fullest extent possible"), so it can come out
+  well under that.
 
 Each figure is the median of R timed runs (``time.perf_counter``) after one warm-up run,
 the garbage collector collected before and disabled during each run (``--keep-gc`` leaves
