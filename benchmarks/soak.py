@@ -27,7 +27,7 @@ from rich.table import Table
 from symbiont.allocation.resources import read_resources
 from symbiont.execution.run import Monitoring
 from symbiont.execution.soak import SoakRun, soak
-from symbiont.job import load_job
+from symbiont.job import load_job, read_job_file
 from symbiont.monitoring.sensors import read_sensor_model
 from symbiont.recovery.fixes import read_plan_fixes
 
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--output", type=Path, default=DEFAULT_OUTPUT)
     args = p.parse_args(argv)
     console = Console()
-    job = load_job(CRANFIELD)
+    job = load_job(read_job_file(CRANFIELD))
     assert job.inputs.resources is not None
     resources = read_resources(job.inputs.resources)
     model = read_sensor_model(CRANFIELD / "sensors.toml")
