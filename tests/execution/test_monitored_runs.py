@@ -225,3 +225,30 @@ def test_an_ignored_drop_is_not_taken_for_a_placed_part() -> None:
     s = monitored(scenario)
     assert [i.decision for i in s.incidents][:2] == ["ignore", "replan"]
     assert s.completed and s.goal_reached and not s.disagreements
+
+
+def test_a_run_that_cannot_progress_gives_up_with_a_reason() -> None:
+    """A robot 8x slow and a human who always replans, with nothing learned: every attempt
+    overruns again; after max_recoveries in a row the run stops and says why."""
+    scenario = Scenario(faults=(Fault("slow", resource="robot", factor=8.0),))
+    s = monitored(scenario)
+    assert not s.completed
+    assert s.reason.startswith("gave up after 5 recoveries in a row with no subtask completing")
+    assert sum(i.check == "time" for i in s.incidents) == 6
+    assert not s.disagreements
+
+
+def test_learning_during_the_run_moves_work_off_a_slow_resource() -> None:
+    """The same run with a learner: the overruns teach the DTA that the robot is slow, the
+    revised plans go to the human, and the job completes (3.1, fourth duty)."""
+    from symbiont.allocation.learning import Learner
+
+    scenario = Scenario(faults=(Fault("slow", resource="robot", factor=8.0),))
+    learner = Learner(RESOURCES)
+    monitoring = Monitoring(MODEL, FIXES, MonitorOptions(), scenario, learner)
+    s = run_job(JOB, RESOURCES, seed=0, runs=None, monitoring=monitoring)
+    assert s.completed and s.goal_reached, s.reason
+    overruns = [i for i in s.incidents if i.check == "time"]
+    assert 0 < len(overruns) <= MonitorOptions().max_recoveries
+    late = [b for b in s.bars if b.start_s > overruns[-1].time_s]
+    assert late and sum(b.resource == "human" for b in late) > len(late) / 2

@@ -119,6 +119,26 @@ def test_reallocation_recomputes_the_rest() -> None:
     assert [a.subtask_id for a in again.assignments] == list(range(target.subtask_id, 86))
 
 
+def test_reallocating_to_a_resource_that_cannot_restarts_it_where_it_was() -> None:
+    """Complete_Assembly is the human's alone: "reallocate" keeps it on the human."""
+    job = load_example("cranfield")
+    assert job.inputs.resources is not None
+    resources = read_resources(job.inputs.resources)
+    plan = GoalStackPlanner().plan(job.problem)
+    tree = build_task_tree(job.name, plan.steps, job.groupings)
+    bus, clock = InProcessBus(), VirtualClock()
+    AllocatorModule(bus, clock, resources, "min-time-handover")
+    first = bus.request(AllocationRequested(time_s=0, sender=EXECUTIVE, task_tree=tree_data(tree)))
+    assert isinstance(first, AllocationProposed)
+    last = first.assignments[-1]
+    assert last.resource == "human"
+    again = bus.request(
+        ReallocateRequested(time_s=0, sender="automated_monitor", subtask_id=last.subtask_id)
+    )
+    assert isinstance(again, AllocationProposed)
+    assert [(a.subtask_id, a.resource) for a in again.assignments] == [(last.subtask_id, "human")]
+
+
 def test_disassembly_runs_too(tmp_path: Path) -> None:
     job = load_example("cranfield-disassembly")
     assert job.inputs.resources is not None
