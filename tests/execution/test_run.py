@@ -96,7 +96,8 @@ def test_a_rejected_allocation_aborts_the_job(tmp_path: Path) -> None:
     assert s.bars == ()
 
 
-def test_reallocation_recomputes_the_rest() -> None:
+def _allocated_cranfield() -> tuple[InProcessBus, AllocationProposed]:
+    """A DTA on a bus that has allocated the Cranfield plan, and its proposal."""
     job = load_example("cranfield")
     assert job.inputs.resources is not None
     resources = read_resources(job.inputs.resources)
@@ -106,6 +107,11 @@ def test_reallocation_recomputes_the_rest() -> None:
     AllocatorModule(bus, clock, resources, "min-time-handover")
     first = bus.request(AllocationRequested(time_s=0, sender=EXECUTIVE, task_tree=tree_data(tree)))
     assert isinstance(first, AllocationProposed)
+    return bus, first
+
+
+def test_reallocation_recomputes_the_rest() -> None:
+    bus, first = _allocated_cranfield()
     target = first.assignments[9]
     other = "robot" if target.resource == "human" else "human"
     again = bus.request(
@@ -121,15 +127,7 @@ def test_reallocation_recomputes_the_rest() -> None:
 
 def test_reallocating_to_a_resource_that_cannot_restarts_it_where_it_was() -> None:
     """Complete_Assembly is the human's alone: "reallocate" keeps it on the human."""
-    job = load_example("cranfield")
-    assert job.inputs.resources is not None
-    resources = read_resources(job.inputs.resources)
-    plan = GoalStackPlanner().plan(job.problem)
-    tree = build_task_tree(job.name, plan.steps, job.groupings)
-    bus, clock = InProcessBus(), VirtualClock()
-    AllocatorModule(bus, clock, resources, "min-time-handover")
-    first = bus.request(AllocationRequested(time_s=0, sender=EXECUTIVE, task_tree=tree_data(tree)))
-    assert isinstance(first, AllocationProposed)
+    bus, first = _allocated_cranfield()
     last = first.assignments[-1]
     assert last.resource == "human"
     again = bus.request(
