@@ -130,7 +130,7 @@ def observation_of(dispatch: Dispatch, completed: SubtaskCompleted) -> Observati
     ``failure``; a failure does not say how many attempts were made, so it counts one per
     element until the Monitor observes each attempt.
     """
-    actions = tuple(e.split("(", 1)[0] for e in dispatch.elements)
+    actions = _actions_of(dispatch)
     outcome = completed.outcome
     retried = _RETRIED.match(outcome)
     if outcome == "success":
@@ -145,6 +145,18 @@ def observation_of(dispatch: Dispatch, completed: SubtaskCompleted) -> Observati
             f" attempts' or 'failure', found {outcome!r}"
         )
     return Observation(completed.resource, actions, completed.actual_s, attempts, success)
+
+
+def cut_short(dispatch: Dispatch, seconds: float) -> Observation:
+    """The observation of a subtask the Monitor interrupted after ``seconds`` (an overrun the
+    human reallocated or replanned): it took at least that long, and did not get done."""
+    actions = _actions_of(dispatch)
+    return Observation(dispatch.resource, actions, seconds, len(actions), False)
+
+
+def _actions_of(dispatch: Dispatch) -> tuple[str, ...]:
+    """The operator names of a dispatched subtask's elements (``Find``, not ``Find(Nut)``)."""
+    return tuple(e.split("(", 1)[0] for e in dispatch.elements)
 
 
 def _positive(value: float) -> bool:

@@ -38,7 +38,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
-from symbiont.allocation.learning import Observation, observation_of
+from symbiont.allocation.learning import Observation, cut_short, observation_of
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import (
@@ -57,6 +57,7 @@ from symbiont.bus.messages import (
     Overrun,
     PlanReady,
     PlanRevised,
+    Reading,
     ReallocateRequested,
     SensorReading,
     SubtaskCompleted,
@@ -68,12 +69,13 @@ from symbiont.execution.convert import emt_data, tree_data
 from symbiont.job import Job
 from symbiont.language.terms import Condition
 from symbiont.monitoring.diagnosis import SensorFault, diagnose
+from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.planning.emt import build_emt
 from symbiont.planning.steps import PlanStep, apply_lists, deleted_by
 from symbiont.planning.task_tree import Subtask, TaskTree, build_task_tree
 from symbiont.planning.validate import validate_plan
 from symbiont.planning.world import WorldModel
-from symbiont.recovery.fixes import ConditionCheck
+from symbiont.recovery.fixes import ConditionCheck, PlanFixes
 from symbiont.recovery.repair import recover
 
 
@@ -128,9 +130,9 @@ class AutomatedMonitor:
         clock: Clock,
         scheduler: Scheduler,
         job: Job,
-        model: object,
+        model: SensorModel,
         sensors: Sensors,
-        fixes: object,
+        fixes: PlanFixes,
         options: MonitorOptions,
         learn: Callable[[Observation], None] | None = None,
     ) -> None:
@@ -195,17 +197,17 @@ class AutomatedMonitor:
     # -- checks -------------------------------------------------------------------------------
 
     def _monitorable(self, c: Condition) -> bool:
-        return self.model.expected_sets(c) is not None  # type: ignore[attr-defined]
+        return self.model.monitorable(c)
 
     def _judge(
-        self, c: Condition, readings: Mapping[str, object], aside: frozenset[str] | None = None
+        self, c: Condition, readings: Mapping[str, Reading], aside: frozenset[str] | None = None
     ) -> bool | None:
         """Whether ``c`` holds on the sensors believed; ``None``: they cannot tell."""
-        return self.model.judge(c, readings, self.set_aside if aside is None else aside)  # type: ignore[attr-defined]
+        return self.model.judge(c, readings, self.set_aside if aside is None else aside)
 
     def _violated(
         self, conditions: Sequence[Condition]
-    ) -> tuple[Condition, Mapping[str, object]] | None:
+    ) -> tuple[Condition, Mapping[str, Reading]] | None:
         readings = self.sensors.read()
         for c in conditions:
             if self._monitorable(c) and self._judge(c, readings) is False:
@@ -213,11 +215,11 @@ class AutomatedMonitor:
         return None
 
     def _diagnose(
-        self, readings: Mapping[str, object], expected: Iterable[Condition] | None = None
+        self, readings: Mapping[str, Reading], expected: Iterable[Condition] | None = None
     ) -> SensorFault | None:
         return diagnose(
-            self.model,  # type: ignore[arg-type]
-            readings,  # type: ignore[arg-type]
+            self.model,
+            readings,
             self.world if expected is None else expected,
             (*self.candidates, *self.world),
             self.set_aside,
@@ -304,14 +306,14 @@ class AutomatedMonitor:
         run: _Running,
         check: str,
         condition: Condition,
-        readings: Mapping[str, object],
+        readings: Mapping[str, Reading],
         fault: SensorFault | None = None,
         in_model: bool = False,
     ) -> str:
         """Tell everyone, ask the human; ``in_model``: the world model, not a reading, says
         the condition is false."""
         now = self.clock.now()
-        sets = self.model.expected_sets(condition) or ()  # type: ignore[attr-defined]
+        sets = self.model.expected_sets(condition) or ()
         self.bus.publish(
             Discrepancy(
                 time_s=now,
@@ -390,10 +392,7 @@ class AutomatedMonitor:
             )
         )
         if incident.check == "time" and self.learn is not None:
-            # an overrun cut short: it took at least this long, and did not get done
-            actions = tuple(e.split("(", 1)[0] for e in run.dispatch.elements)
-            elapsed = self.clock.now() - run.start_s
-            self.learn(Observation(run.dispatch.resource, actions, elapsed, len(actions), False))
+            self.learn(cut_short(run.dispatch, self.clock.now() - run.start_s))
         self.in_a_row += 1
         if self.in_a_row > self.options.max_recoveries:
             incident.recovery = "gave up"
@@ -466,7 +465,7 @@ class AutomatedMonitor:
             self.steps,
             interrupted,
             violated if check is not None else None,
-            self.fixes,  # type: ignore[arg-type]
+            self.fixes,
             planner=self.options.planner,
             check=check,
         )
@@ -555,23 +554,15 @@ class AutomatedMonitor:
         """Make the world model agree with the readings on every monitorable condition (3.2.3),
         and tell the other modules what changed."""
         readings = self.sensors.read()
-        fault = self._diagnose(readings)
-        # readings no state explains correct nothing they cannot explain
-        aside = self.set_aside | frozenset(fault.sensors) if fault else self.set_aside
-        removed = []
-        for c in list(self.world):
-            if self._monitorable(c) and self._judge(c, readings, aside) is False:
-                self.world.remove(c)
-                removed.append(c)
-        added = []
-        for t in self.model.condition_types:  # type: ignore[attr-defined]
-            c = t.pattern
-            if c.args or c in self.world or not self.model.monitorable(c):  # type: ignore[attr-defined]
-                continue
-            if self._judge(c, readings, aside):
-                self.world.add(c)  # a condition without parameters the sensors confirm
-                added.append(c)
+        removed, added = self._corrections(readings, self.set_aside)
         if removed or added:
+            fault = self._diagnose(readings)
+            if fault is not None:  # readings no state explains correct nothing they cannot
+                # explain (setting sensors aside only ever takes corrections away)
+                aside = self.set_aside | frozenset(fault.sensors)
+                removed, added = self._corrections(readings, aside)
+        if removed or added:
+            apply_lists(removed, added, self.world)
             self.bus.publish(
                 WorldModelUpdated(
                     time_s=self.clock.now(),
@@ -580,6 +571,26 @@ class AutomatedMonitor:
                     deleted=tuple(str(c) for c in removed),
                 )
             )
+
+    def _corrections(
+        self, readings: Mapping[str, Reading], aside: frozenset[str]
+    ) -> tuple[list[Condition], list[Condition]]:
+        """What the readings, without the sensors ``aside``, contradict in the world model, and
+        the conditions without parameters they confirm that it lacks."""
+        removed = [
+            c
+            for c in self.world
+            if self._monitorable(c) and self._judge(c, readings, aside) is False
+        ]
+        added = [
+            t.pattern
+            for t in self.model.condition_types
+            if not t.pattern.args
+            and t.pattern not in self.world
+            and self.model.monitorable(t.pattern)
+            and self._judge(t.pattern, readings, aside)
+        ]
+        return removed, added
 
     def _took_effect(self, steps: Sequence[PlanStep], world: WorldModel) -> tuple[PlanStep, ...]:
         """The elements of a finished subtask that can have happened, their lists applied to

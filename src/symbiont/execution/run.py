@@ -14,6 +14,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from symbiont.allocation.learning import Learner
 from symbiont.allocation.resources import Resources
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import Clock, VirtualClock
@@ -41,10 +42,13 @@ from symbiont.execution.modules import (
 from symbiont.execution.monitor import AutomatedMonitor, Incident, MonitorOptions
 from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
 from symbiont.job import Job
+from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
 from symbiont.planning.steps import apply_lists, deleted_by
-from symbiont.planning.world import WorldModel
+from symbiont.planning.unify import Unifier
+from symbiont.planning.world import WorldModel, satisfy
+from symbiont.recovery.fixes import PlanFixes
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,12 +68,12 @@ class Bar:
 class Monitoring:
     """What the Automated Monitor needs: the sensor model, the plan fixes, the options."""
 
-    model: object
-    fixes: object = None
-    """The plan fixes (``symbiont.recovery.fixes.PlanFixes``); none: every replan is complete."""
+    model: SensorModel
+    fixes: PlanFixes | None = None
+    """The plan fixes; none: every replan is complete."""
     options: MonitorOptions = MonitorOptions()
     scenario: Scenario = Scenario()
-    learner: object | None = None
+    learner: Learner | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -187,8 +191,8 @@ def run_job(
     rng = random.Random(seed)
     JobPlannerModule(bus, clock, job, limits or Limits())
     # with a learner, the DTA allocates by what has been learned so far, this run included
-    learned = getattr(monitoring.learner if monitoring else None, "resources", None)
-    AllocatorModule(bus, clock, learned or resources, policy)
+    learner = monitoring.learner if monitoring is not None else None
+    AllocatorModule(bus, clock, learner.resources if learner else resources, policy)
     if decider is None and monitoring is not None:
         decider = ScriptedHuman(monitoring.scenario)
     HumanInterface(bus, clock, approver, decider)
@@ -217,7 +221,7 @@ def run_job(
     }
     if monitoring is not None:
         sensors = SimulatedSensors(
-            monitoring.model,  # type: ignore[arg-type]
+            monitoring.model,
             lambda: tuple(world.true_state),
             random.Random(rng.random()),
         )
@@ -230,16 +234,10 @@ def run_job(
             simulated,
             random.Random(rng.random()),
         )
-        learn = getattr(monitoring.learner, "observe", None)
-
-        fixes = monitoring.fixes
-        if fixes is None:
-            from symbiont.recovery.fixes import PlanFixes
-
-            fixes = PlanFixes()
         monitor = AutomatedMonitor(
-            bus, clock, scheduler, job, monitoring.model, sensors, fixes,
-            monitoring.options, learn,
+            bus, clock, scheduler, job, monitoring.model, sensors,
+            monitoring.fixes or PlanFixes(), monitoring.options,
+            learner.observe if learner else None,
         )  # fmt: skip
     try:
         scheduler.after(0.0, executive.start)
@@ -259,9 +257,9 @@ def run_job(
         truth = sensors.true_readings()
         model = monitoring.model
         for c in sorted(frozenset(executive.world) | frozenset(world.true_state), key=str):
-            if not model.monitorable(c):  # type: ignore[attr-defined]
+            if not model.monitorable(c):
                 continue
-            seen = model.judge(c, truth, aside)  # type: ignore[attr-defined]
+            seen = model.judge(c, truth, aside)
             if seen is None:
                 unobservable.append(str(c))
             elif (c in executive.world) != seen:
@@ -287,7 +285,8 @@ def run_job(
         disagreements=tuple(disagreements),
         unobservable=tuple(unobservable),
         set_aside=tuple(sorted(aside)),
-        goal_reached=_holds_true(str(job.problem.goal), world),
+        goal_reached=satisfy(world.true_state, job.problem.goal, Unifier(job.problem.types), {})
+        is not None,
     )
 
 
