@@ -80,23 +80,37 @@ def diagnose(
         instances = sorted(
             {c for c in pool if (c.name, len(c.args)) == key and _ground(c)}, key=str
         )
-        verdicts: list[tuple[int, int, str, Condition | None, tuple[str, ...]]] = []
-        for state in (None, *instances):
-            wrong = tuple(s.name for s in group if not _agrees(model, s, state, readings, unifier))
-            if not wrong:
-                break
-            believed = (state in expected) if state else not any(i in expected for i in instances)
-            verdicts.append((len(wrong), 0 if believed else 1, str(state), state, wrong))
-        else:
-            if verdicts:
-                _, _, _, state, wrong = min(verdicts, key=lambda v: v[:3])
-                name = key[0]
-                return SensorFault(
-                    wrong,
-                    str(state) if state else f"no {name}(...)",
-                    tuple((s, _prediction(model, model.sensor(s), state, unifier)) for s in wrong),
-                )
+        blamed = _blame(model, group, instances, expected, readings, unifier)
+        if blamed is not None:
+            state, wrong = blamed
+            return SensorFault(
+                wrong,
+                str(state) if state else f"no {key[0]}(...)",
+                tuple((s, _prediction(model, model.sensor(s), state, unifier)) for s in wrong),
+            )
     return None
+
+
+def _blame(
+    model: SensorModel,
+    group: list[Sensor],
+    instances: list[Condition],
+    expected: tuple[Condition, ...],
+    readings: Mapping[str, Reading],
+    unifier: Unifier,
+) -> tuple[Condition | None, tuple[str, ...]] | None:
+    """``None`` if some state of the group agrees with all its sensors; else the state that
+    needs the fewest set aside (the one the model expects first, then in canonical order),
+    and those sensors."""
+    verdicts = []
+    for state in (None, *instances):
+        wrong = tuple(s.name for s in group if not _agrees(model, s, state, readings, unifier))
+        if not wrong:
+            return None
+        believed = (state in expected) if state else not any(i in expected for i in instances)
+        verdicts.append((len(wrong), not believed, str(state), state, wrong))
+    _, _, _, state, wrong = min(verdicts, key=lambda v: v[:3])
+    return state, wrong
 
 
 def _groups(model: SensorModel, set_aside: frozenset[str]) -> dict[tuple[str, int], list[Sensor]]:
