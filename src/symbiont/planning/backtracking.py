@@ -50,16 +50,10 @@ from dataclasses import dataclass, field
 from functools import partial
 
 from symbiont.language.terms import Condition, Param, Variable, VarRef, Wildcard
-from symbiont.planning.goalstack import _pattern_key, _Run
+from symbiont.planning.goalstack import PlanningState
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
 from symbiont.planning.selection import Candidate, score
-from symbiont.planning.steps import (
-    OperatorUse,
-    PlanStep,
-    UninstantiableError,
-    deleted_by,
-    instantiate,
-)
+from symbiont.planning.steps import OperatorUse, PlanStep, deleted_by
 from symbiont.planning.unify import resolve_condition
 from symbiont.planning.world import WorldModel, matches, satisfy
 
@@ -120,12 +114,12 @@ def _entry(
     return _Entry(condition, push, parent, last, len(stack), chosen, prefix)
 
 
-class _State(_Run):
-    """The faithful planner's state -- world model, bindings, plan, and its 2.3.1, 2.3.5 and
-    2.3.7 steps -- with a goal stack of immutable entries and the world model's hash."""
+class _State(PlanningState):
+    """The faithful planner's state -- world model, bindings, plan, and its 2.3.1, 2.3.2,
+    2.3.5 and 2.3.7 steps -- with a goal stack of immutable entries and the world model's hash."""
 
-    def __init__(self, problem: PlanningProblem, limits: Limits) -> None:
-        super().__init__(problem, limits)
+    def __init__(self, problem: PlanningProblem) -> None:
+        super().__init__(problem)
         self.stack: list[_Entry] = []
         self.stack.append(_entry(self.stack, self.goal, None, None, True))
         self.world_hash = 0
@@ -133,13 +127,8 @@ class _State(_Run):
         for c in self.world:
             self.world_hash ^= hash(c)
 
-    def apply(self, use: OperatorUse) -> str | None:
-        """Apply an operator as ``goalstack`` does (2.3.2), keeping the world's hash."""
-        try:
-            step, chosen = instantiate(use, self.bindings, self.problem.types)
-        except UninstantiableError as e:
-            return f"cannot apply {e.operator}: {e}"
-        self.bindings.update(chosen)
+    def change_world(self, step: PlanStep) -> None:
+        """2.3.2 as ``goalstack`` applies it, keeping the world's hash."""
         world = self.world
         for d in step.delete_list:  # the DELETE list first, as apply_step does
             for c in deleted_by(d, world):
@@ -148,8 +137,6 @@ class _State(_Run):
         for a in step.add_list:
             if world.add(a):
                 self.world_hash ^= hash(a)
-        self.steps.append(step)
-        return None
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,7 +203,7 @@ class _Search:
         limits = self.limits
         root = self.problem.goal
         deadline = None if limits.max_seconds is None else time.monotonic() + limits.max_seconds
-        state: _State | None = _State(self.problem, limits)
+        state: _State | None = _State(self.problem)
         while True:
             if self.iterations >= limits.max_iterations:
                 why = f"gave up after {limits.max_iterations} goal-stack cycles"
@@ -340,7 +327,7 @@ class _Search:
         goal = s.show(entry.condition)
         if entry.chosen is not None:
             return f"{s.header(entry.chosen)} was applied to achieve {goal}, but {goal} is not true"
-        chain = _recurrence(s, entry)
+        chain = s.recurrence(entry)
         if chain:
             return f"the goal {goal} recurs on its own goal stack ({chain})"
         if len(s.stack) > self.limits.max_depth:
@@ -426,21 +413,6 @@ def _free_typed(use: OperatorUse, s: _State) -> Variable | None:
             if type(a) is VarRef and a.variable.type is not None:
                 return a.variable
     return None
-
-
-def _recurrence(s: _State, entry: _Entry) -> str:
-    """The chain of ancestors if ``entry``'s goal is one of them, else '' (as ``goalstack``)."""
-    goal = resolve_condition(entry.condition, s.bindings)
-    chain = [entry]
-    e = entry.parent
-    while e is not None:
-        chain.append(e)
-        c = e.condition
-        if c.name == goal.name and len(c.args) == len(goal.args):
-            if _pattern_key(resolve_condition(c, s.bindings)) == _pattern_key(goal):
-                return " <- ".join(s.show(x.condition) for x in chain)
-        e = e.parent
-    return ""
 
 
 def _state_key(s: _State) -> int:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import itertools
 import time
 from dataclasses import dataclass
+from typing import Protocol
 
 from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
@@ -65,6 +66,18 @@ def _pattern_key(c: Condition) -> str:
     return str(c)
 
 
+class GoalEntry(Protocol):
+    """What ``PlanningState.recurrence`` reads of a goal-stack entry, of either goal stack."""
+
+    @property
+    def condition(self) -> Condition: ...
+
+    @property
+    def parent(self) -> GoalEntry | None:
+        """The goal whose operator this goal is a precondition of; None for the job's goal."""
+        ...
+
+
 class GoalStackPlanner:
     """Outline A-C of 2.3, with PD/PA rule selection (2.3.6) and no backtracking."""
 
@@ -74,12 +87,20 @@ class GoalStackPlanner:
         return _Run(problem, limits or Limits()).run()
 
 
-class _Run:
-    """The state of one planning run: goal stack, bindings, world model and plan."""
+class PlanningState:
+    """What a goal-stack planner works on besides its goal stack, and the steps of 2.3 on it.
 
-    def __init__(self, problem: PlanningProblem, limits: Limits) -> None:
+    The planning world model (the job's state), the bindings of variables, the plan so far and
+    the job's goal with its variables renamed to a scope of their own (-1), apart from the
+    rules' (0) and each operator use's (1, 2, ...; 2.3.7). Its steps: whether a goal is true,
+    binding its variables (2.3.1); applying an operator (2.3.2); the operators that match a
+    goal (2.3.5), instantiated to it (2.3.7); a goal recurring among its ancestors (2.3.4).
+    ``goalstack`` runs one; ``backtrack`` adds an immutable goal stack and copies the state at
+    its choice points.
+    """
+
+    def __init__(self, problem: PlanningProblem) -> None:
         self.problem = problem
-        self.limits = limits
         self.unifier = Unifier(problem.types)
         self.world = WorldModel(problem.state)
         self.bindings: dict[Variable, Param] = {}
@@ -90,15 +111,6 @@ class _Run:
             v: VarRef(Variable(v.name, v.type, -1, v.spelling)) for v in problem.goal.variables()
         }
         self.goal = substitute(problem.goal, own)
-
-    def result(self, status: PlanStatus, reason: str = "", iterations: int = 0) -> PlanResult:
-        goal = resolve_condition(self.goal, self.bindings)
-        return PlanResult(
-            status, GoalStackPlanner.name, goal, tuple(self.steps), reason, iterations
-        )
-
-    def stop(self, status: PlanStatus, reason: str, iterations: int) -> PlanResult:
-        return self.result(status, f"step {len(self.steps) + 1}: {reason}", iterations)
 
     def show(self, c: Condition) -> str:
         return str(resolve_condition(c, self.bindings))
@@ -122,9 +134,90 @@ class _Run:
         except UninstantiableError as e:
             return f"cannot apply {e.operator}: {e}"
         self.bindings.update(chosen)
-        apply_step(step, self.world)
+        self.change_world(step)
         self.steps.append(step)
         return None
+
+    def change_world(self, step: PlanStep) -> None:
+        """2.3.2: the step's DELETE list, then its ADD list, applied to the world model."""
+        apply_step(step, self.world)
+
+    def candidates(self, goal: Condition) -> list[Candidate]:
+        """2.3.5: each operator with an ADD LIST condition matching ``goal``, in file order.
+
+        The goal never holds a rule's own variables (uses are renamed apart), so it is
+        unified with the rule's ADD condition as written; what that binds in the rule is
+        substituted into every list of the rule at once (2.3.7), and the rule's remaining
+        variables are renamed to a fresh scope for this use.
+        """
+        out: list[Candidate] = []
+        seen: set[int] = set()
+        resolved = resolve_condition(goal, self.bindings)
+        for operator, add in self.problem.rules.by_added_name.get(goal.name, ()):
+            if operator.index in seen or len(add.args) != len(goal.args):
+                continue
+            extra = self.unifier.unify(resolved, add, self.bindings)
+            if extra is None:
+                continue
+            seen.add(operator.index)
+            out.append(self.candidate(operator, extra))
+        return out
+
+    def candidate(self, operator: Operator, extra: dict[Variable, Param]) -> Candidate:
+        variables = self.variables.get(operator.index)
+        if variables is None:
+            variables = self.variables[operator.index] = operator.variables()
+        if all(type(extra.get(v)) is str for v in variables):  # the goal instantiates it all
+            return Candidate(use_of(operator, extra), {})
+        fresh: dict[Variable, Param] = {}
+        scope = 0
+
+        def final(p: Param) -> Param:
+            """Follow ``extra``; a rule variable left free becomes this use's own."""
+            nonlocal scope
+            p = resolve(p, {}, extra)
+            if type(p) is VarRef and p.variable.scope == 0:
+                v = p.variable
+                if v not in fresh:
+                    scope = scope or next(self.scopes)
+                    fresh[v] = VarRef(Variable(v.name, v.type, scope, v.spelling))
+                return substitute_param(p, fresh)
+            return p
+
+        local = {v: final(VarRef(v)) for v in variables}
+        outer = {k: final(v) for k, v in extra.items() if k.scope != 0}
+        return Candidate(use_of(operator, local), outer)
+
+    def recurrence(self, entry: GoalEntry) -> str:
+        """The chain of ancestors if ``entry``'s goal is one of them, else ''."""
+        goal = resolve_condition(entry.condition, self.bindings)
+        chain = [entry]
+        e = entry.parent
+        while e is not None:
+            chain.append(e)
+            c = e.condition
+            if c.name == goal.name and len(c.args) == len(goal.args):
+                if _pattern_key(resolve_condition(c, self.bindings)) == _pattern_key(goal):
+                    return " <- ".join(self.show(x.condition) for x in chain)
+            e = e.parent
+        return ""
+
+
+class _Run(PlanningState):
+    """One run of the faithful planner: the state, its limits, and the goal stack in ``run``."""
+
+    def __init__(self, problem: PlanningProblem, limits: Limits) -> None:
+        super().__init__(problem)
+        self.limits = limits
+
+    def result(self, status: PlanStatus, reason: str = "", iterations: int = 0) -> PlanResult:
+        goal = resolve_condition(self.goal, self.bindings)
+        return PlanResult(
+            status, GoalStackPlanner.name, goal, tuple(self.steps), reason, iterations
+        )
+
+    def stop(self, status: PlanStatus, reason: str, iterations: int) -> PlanResult:
+        return self.result(status, f"step {len(self.steps) + 1}: {reason}", iterations)
 
     def run(self) -> PlanResult:
         stack = [_Entry(self.goal, None, None, True)]
@@ -225,66 +318,6 @@ class _Run:
                 pre = resolve_condition(preconditions[i], bindings)
                 stack.append(_Entry(pre, chosen, entry, i == last))
         return self.result(PlanStatus.SOLVED, iterations=iterations)
-
-    def candidates(self, goal: Condition) -> list[Candidate]:
-        """2.3.5: each operator with an ADD LIST condition matching ``goal``, in file order.
-
-        The goal never holds a rule's own variables (uses are renamed apart), so it is
-        unified with the rule's ADD condition as written; what that binds in the rule is
-        substituted into every list of the rule at once (2.3.7), and the rule's remaining
-        variables are renamed to a fresh scope for this use.
-        """
-        out: list[Candidate] = []
-        seen: set[int] = set()
-        resolved = resolve_condition(goal, self.bindings)
-        for operator, add in self.problem.rules.by_added_name.get(goal.name, ()):
-            if operator.index in seen or len(add.args) != len(goal.args):
-                continue
-            extra = self.unifier.unify(resolved, add, self.bindings)
-            if extra is None:
-                continue
-            seen.add(operator.index)
-            out.append(self.candidate(operator, extra))
-        return out
-
-    def candidate(self, operator: Operator, extra: dict[Variable, Param]) -> Candidate:
-        variables = self.variables.get(operator.index)
-        if variables is None:
-            variables = self.variables[operator.index] = operator.variables()
-        if all(type(extra.get(v)) is str for v in variables):  # the goal instantiates it all
-            return Candidate(use_of(operator, extra), {})
-        fresh: dict[Variable, Param] = {}
-        scope = 0
-
-        def final(p: Param) -> Param:
-            """Follow ``extra``; a rule variable left free becomes this use's own."""
-            nonlocal scope
-            p = resolve(p, {}, extra)
-            if type(p) is VarRef and p.variable.scope == 0:
-                v = p.variable
-                if v not in fresh:
-                    scope = scope or next(self.scopes)
-                    fresh[v] = VarRef(Variable(v.name, v.type, scope, v.spelling))
-                return substitute_param(p, fresh)
-            return p
-
-        local = {v: final(VarRef(v)) for v in variables}
-        outer = {k: final(v) for k, v in extra.items() if k.scope != 0}
-        return Candidate(use_of(operator, local), outer)
-
-    def recurrence(self, entry: _Entry) -> str:
-        """The chain of ancestors if ``entry``'s goal is one of them, else ''."""
-        goal = resolve_condition(entry.condition, self.bindings)
-        chain = [entry]
-        e = entry.parent
-        while e is not None:
-            chain.append(e)
-            c = e.condition
-            if c.name == goal.name and len(c.args) == len(goal.args):
-                if _pattern_key(resolve_condition(c, self.bindings)) == _pattern_key(goal):
-                    return " <- ".join(self.show(x.condition) for x in chain)
-            e = e.parent
-        return ""
 
 
 def substitute_param(p: VarRef, local: dict[Variable, Param]) -> Param:
