@@ -17,8 +17,6 @@ Every field can be overridden (``JobInputs``), which is how the CLI's flags work
 
 from __future__ import annotations
 
-import re
-import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -41,6 +39,7 @@ from symbiont.language.parser import (
 from symbiont.language.terms import ObjectTypes
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
+from symbiont.tomlfile import TomlFile, toml_kind
 
 JOB_FILE = "job.toml"
 _KEYS = {
@@ -102,30 +101,18 @@ def read_job_file(path: Path) -> JobInputs:
     if path.is_dir():
         path = path / JOB_FILE
     source = Source.read(path, JobFileError)
-    try:
-        data = tomllib.loads(source.text)
-    except tomllib.TOMLDecodeError as e:
-        m = re.search(r"\(at line (\d+), column (\d+)\)$", str(e))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-        msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(e))
-        raise JobFileError(source.name, line, col, f"expected valid TOML: {msg}") from None
-    keys = _KeyPlaces(source)
+    toml = TomlFile(source, JobFileError)
+    data = toml.data
 
     def fail(key: str, message: str) -> JobFileError:
-        return keys.error(key, message)
+        return toml.error((key,), message)
 
-    for key in data:
-        if key not in _KEYS:
-            raise keys.error(
-                key,
-                f"expected one of {', '.join(sorted(_KEYS))}, found the key {key!r}",
-                at_value=False,
-            )
+    toml.known_keys(data, (), tuple(sorted(_KEYS)))
 
     def text(key: str) -> str | None:
         value = data.get(key)
         if value is not None and not isinstance(value, str):
-            raise fail(key, f"expected a string for {key!r}, found {_toml_kind(value)}")
+            raise fail(key, f"expected a string for {key!r}, found {toml_kind(value)}")
         return value
 
     def file(key: str) -> Path | None:
@@ -141,21 +128,17 @@ def read_job_file(path: Path) -> JobInputs:
         if required not in data:
             raise JobFileError(source.name, 1, 1, f"expected a {required!r} key, found none")
     if "goal" in data and "goal_file" in data:
-        raise keys.error(
-            "goal_file", "expected exactly one of 'goal' and 'goal_file', found both", False
+        raise toml.error(
+            ("goal_file",), "expected exactly one of 'goal' and 'goal_file', found both", False
         )
     if "goal" not in data and "goal_file" not in data:
         raise JobFileError(
             source.name, 1, 1, "expected exactly one of 'goal' and 'goal_file', found neither"
         )
     goal = text("goal")
-    line, col = keys.place("goal")
-    verbatim = False
-    if goal is not None:
-        # The goal's own places map into job.toml only if it is written there as is.
-        at = keys.offset("goal")
-        raw = source.text[at : at + len(goal) + 2] if at is not None else ""
-        verbatim = raw[:1] in ("'", '"') and raw == raw[0] + goal + raw[0]
+    line, col = source.place(toml.places.value(("goal",)))
+    # The goal's own places map into job.toml only if it is written there as is.
+    verbatim = goal is not None and toml.places.raw_string(("goal",)) == goal
     return JobInputs(
         name=text("name") or "",
         rules=file("rules"),
@@ -164,8 +147,8 @@ def read_job_file(path: Path) -> JobInputs:
         goal_file=file("goal_file"),
         types=file("types"),
         difficulties=file("difficulties"),
-        groupings=_groupings(data.get("task_tree", {}), keys),
-        durations=_durations(data.get("durations", {}), keys),
+        groupings=_groupings(data.get("task_tree", {}), toml),
+        durations=_durations(data.get("durations", {}), toml),
         resources=file("resources"),
         sensors=file("sensors"),
         recovery=file("recovery"),
@@ -174,95 +157,68 @@ def read_job_file(path: Path) -> JobInputs:
     )
 
 
-class _KeyPlaces:
-    """Where keys and their values are written in ``job.toml``, for error messages.
-
-    A key is found by its first ``key =`` line at or after ``start``, or else its first
-    ``[... key]`` table header; one that cannot be found (a dotted or quoted key, an inline
-    table) is placed at ``start``.
-    """
-
-    def __init__(self, source: Source) -> None:
-        self.source = source
-
-    def _match(self, key: str, start: int = 0) -> re.Match[str] | None:
-        k = re.escape(key)
-        assignment = re.compile(rf"^[ \t]*({k})[ \t]*=[ \t]*", re.MULTILINE)
-        header = re.compile(rf"^[ \t]*\[\[?[^\]\n]*?\b({k})[ \t]*\]\]?[ \t]*", re.MULTILINE)
-        return assignment.search(self.source.text, start) or header.search(self.source.text, start)
-
-    def offset(self, key: str, start: int = 0) -> int | None:
-        """Offset of the value of ``key``."""
-        m = self._match(key, start)
-        return m.end() if m else None
-
-    def place(self, key: str, start: int = 0, at_value: bool = True) -> tuple[int, int]:
-        m = self._match(key, start)
-        if m is None:
-            return (1, 1) if start == 0 else self.source.place(start)
-        return self.source.place(m.end() if at_value else m.start(1))
-
-    def error(self, key: str, message: str, at_value: bool = True, start: int = 0) -> JobFileError:
-        return JobFileError(self.source.name, *self.place(key, start, at_value), message)
-
-
-_GROUP_HEADER = re.compile(r"^[ \t]*\[\[[ \t]*task_tree[ \t]*\.[ \t]*groups[ \t]*\]\]", re.M)
-
-
-def _toml_kind(value: object) -> str:
-    """How an error message names the TOML type of ``value``."""
-    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
-    kinds |= {list: "an array", dict: "a table"}
-    return kinds.get(type(value), "a date or time")
-
-
-def _durations(table: object, keys: _KeyPlaces) -> tuple[tuple[str, float], ...]:
+def _durations(table: object, toml: TomlFile[JobFileError]) -> tuple[tuple[str, float], ...]:
     """``[durations]``: operator name = expected seconds, a positive number."""
     if not isinstance(table, dict):
-        raise keys.error("durations", f"expected a [durations] table, found {_toml_kind(table)}")
+        raise toml.error(("durations",), f"expected a [durations] table, found {toml_kind(table)}")
     out = []
     for name, value in table.items():
         if isinstance(value, bool) or not isinstance(value, int | float) or value <= 0:
-            raise keys.error(
-                name, f"expected a positive number of seconds for {name!r}, found {value!r}"
+            raise toml.error(
+                ("durations", name),
+                f"expected a positive number of seconds for {name!r}, found {value!r}",
             )
         out.append((name, float(value)))
     return tuple(out)
 
 
-def _groupings(table: object, keys: _KeyPlaces) -> tuple[Grouping, ...]:
+def _groupings(table: object, toml: TomlFile[JobFileError]) -> tuple[Grouping, ...]:
     if not isinstance(table, dict):
-        raise keys.error("task_tree", f"expected a [task_tree] table, found {_toml_kind(table)}")
+        raise toml.error(("task_tree",), f"expected a [task_tree] table, found {toml_kind(table)}")
     for key in table:
         if key != "groups":
-            raise keys.error(key, f"expected 'groups' in [task_tree], found the key {key!r}", False)
+            raise toml.error(
+                ("task_tree", key),
+                f"expected 'groups' in [task_tree], found the key {key!r}",
+                False,
+            )
+    path = ("task_tree", "groups")
     groups = table.get("groups", [])
     if not isinstance(groups, list):
-        raise keys.error(
-            "groups", f"expected [[task_tree.groups]] tables, found {_toml_kind(groups)}"
-        )
-    headers = [m.start() for m in _GROUP_HEADER.finditer(keys.source.text)]
-    if len(headers) != len(groups):  # written inline: place every problem at 'groups ='
-        headers = [keys.offset("groups") or 0] * len(groups)
+        raise toml.error(path, f"expected [[task_tree.groups]] tables, found {toml_kind(groups)}")
     out = []
-    for g, at in zip(groups, headers, strict=True):
+    for i, g in enumerate(groups):
         if not isinstance(g, dict):
-            raise keys.error("groups", f"expected a table for each group, found {_toml_kind(g)}")
+            raise toml.error(path, f"expected a table for each group, found {toml_kind(g)}")
         for key in g:
             if key != "actions":
-                raise keys.error(
-                    key, f"expected 'actions' in a group, found the key {key!r}", False, at
+                raise toml.error_at(
+                    _in_group(toml, i, key, at_value=False),
+                    f"expected 'actions' in a group, found the key {key!r}",
                 )
         actions = g.get("actions")
         if not (isinstance(actions, list) and actions and all(isinstance(a, str) for a in actions)):
             found = "none" if actions is None else repr(actions)
-            raise keys.error(
-                "actions",
+            raise toml.error_at(
+                _in_group(toml, i, "actions"),
                 f'expected actions = ["Name", ...] in each group, found {found}',
-                start=at,
             )
         out.append(Grouping(tuple(actions)))
     return tuple(out)
+
+
+def _in_group(toml: TomlFile[JobFileError], i: int, key: str, at_value: bool = True) -> int:
+    """Where ``key`` of group ``i`` is written, if in its ``[[task_tree.groups]]`` table;
+    else at the start of that table, or of the ``groups = [...]`` array written inline."""
+    group = ("task_tree", "groups", i)
+    places = toml.places
+    header = places.header(group)
+    if header is None:
+        return places.value(group[:2])
+    path = (*group, key)
+    if not places.written(path):
+        return header
+    return places.value(path) if at_value else places.key(path)
 
 
 def load_job(inputs: JobInputs) -> Job:

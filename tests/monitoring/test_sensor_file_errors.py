@@ -10,7 +10,7 @@ import pytest
 from symbiont.errors import InputError, SensorModelError
 from symbiont.language.lexer import Source
 from symbiont.monitoring.sensors import parse_sensor_model, read_sensor_model
-from symbiont.monitoring.toml_places import TomlPlaces
+from symbiont.tomlfile import TomlPlaces
 
 SUITE = """[sensors.tactile]
 kind = "binary"

@@ -23,14 +23,15 @@ import json
 import math
 import os
 import re
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 
 from symbiont.allocation.learning import DEFAULT_PRIOR_WEIGHT, CapabilityEstimate, Key, Learner
-from symbiont.allocation.resources import Resources, _Places
+from symbiont.allocation.resources import Resources
 from symbiont.errors import LearnedCapabilitiesError
 from symbiont.language.lexer import Source
+from symbiont.tomlfile import Path as KeyPath
+from symbiont.tomlfile import TomlFile, toml_kind
 
 _TOP_KEYS = ("prior_weight", "resources")
 _ESTIMATE_KEYS = ("n", "mean_s", "spread_s", "attempts", "successes")
@@ -104,16 +105,8 @@ def parse_learned(
     source: Source, resources: Resources
 ) -> tuple[dict[Key, CapabilityEstimate], float | None]:
     """The estimates of a learned-capabilities file, and its ``prior_weight`` if written."""
-    try:
-        data = tomllib.loads(source.text)
-    except tomllib.TOMLDecodeError as e:
-        m = re.search(r"\(at line (\d+), column (\d+)\)$", str(e))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-        msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(e))
-        raise LearnedCapabilitiesError(
-            source.name, line, col, f"expected valid TOML: {msg}"
-        ) from None
     reader = _Reader(source)
+    data = reader.data
     reader.known_keys(data, (), _TOP_KEYS)
     weight = data.get("prior_weight")
     if weight is not None and not (_is_number(weight) and weight > 0):
@@ -123,29 +116,27 @@ def parse_learned(
     table = data.get("resources", {})
     if not isinstance(table, dict):
         raise reader.error(
-            ("resources",), f"expected [resources.NAME.actions] tables, found {_kind(table)}"
+            ("resources",), f"expected [resources.NAME.actions] tables, found {toml_kind(table)}"
         )
     estimates: dict[Key, CapabilityEstimate] = {}
     for name, value in table.items():
         path = ("resources", name)
-        if resources.get(name) is None:
-            raise reader.error(
-                path,
+        if resources.get(name) is None:  # placed at its name, perhaps in [resources.NAME.actions]
+            raise reader.error_at(
+                reader.places.name(path),
                 f"expected a resource of {resources.source} ({', '.join(resources.names)}),"
                 f" found {name!r} (delete this file to start learning afresh)",
-                at_value=False,
-                needle=name,
             )
         if not isinstance(value, dict):
             raise reader.error(
-                path, f"expected a [resources.{name}.actions] table, found {_kind(value)}"
+                path, f"expected a [resources.{name}.actions] table, found {toml_kind(value)}"
             )
         reader.known_keys(value, path, ("actions",))
         actions = value.get("actions", {})
         if not isinstance(actions, dict):
             raise reader.error(
                 path + ("actions",),
-                f"expected a [resources.{name}.actions] table, found {_kind(actions)}",
+                f"expected a [resources.{name}.actions] table, found {toml_kind(actions)}",
             )
         for action, entry in actions.items():
             estimates[(name, action)] = reader.estimate(entry, path + ("actions", action))
@@ -156,54 +147,16 @@ def _is_number(value: object) -> bool:
     return not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value)
 
 
-def _kind(value: object) -> str:
-    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
-    kinds |= {list: "an array", dict: "a table"}
-    return kinds.get(type(value), "a date or time")
-
-
-class _Reader:
-    """Places the errors of one learned-capabilities file, by key path."""
+class _Reader(TomlFile[LearnedCapabilitiesError]):
+    """One learned-capabilities file, read, and the places of its errors."""
 
     def __init__(self, source: Source) -> None:
-        self.source = source
-        self.places = _Places(source)
+        super().__init__(source, LearnedCapabilitiesError)
 
-    def error(
-        self,
-        path: tuple[str, ...],
-        message: str,
-        at_value: bool = True,
-        needle: str | None = None,
-    ) -> LearnedCapabilitiesError:
-        """Placed at ``path`` (its value, or its key); a table's key written only inside a
-        header (``[resources.crane.actions]``) is found as ``needle`` on that header."""
-        key_at, value_at = self.places.offsets(path)
-        offset = value_at if at_value else key_at
-        if needle is not None:
-            inner, _ = self.places.offsets(path + ("actions",))
-            text = self.source.text
-            line_start = text.rfind("\n", 0, inner) + 1
-            found = text.rfind(needle, line_start, inner)
-            offset = found if inner > key_at and found >= 0 else offset
-        line, col = self.source.place(offset)
-        return LearnedCapabilitiesError(self.source.name, line, col, message)
-
-    def known_keys(
-        self, table: Mapping[str, object], path: tuple[str, ...], known: tuple[str, ...]
-    ) -> None:
-        for key in table:
-            if key not in known:
-                raise self.error(
-                    path + (key,),
-                    f"expected one of {', '.join(known)}, found the key {key!r}",
-                    at_value=False,
-                )
-
-    def estimate(self, value: object, path: tuple[str, ...]) -> CapabilityEstimate:
+    def estimate(self, value: object, path: KeyPath) -> CapabilityEstimate:
         keys = ", ".join(f"{k} = ..." for k in _ESTIMATE_KEYS)
         if not isinstance(value, dict):
-            raise self.error(path, f"expected {{ {keys} }}, found {_kind(value)}")
+            raise self.error(path, f"expected {{ {keys} }}, found {toml_kind(value)}")
         self.known_keys(value, path, _ESTIMATE_KEYS)
         for key in _ESTIMATE_KEYS:
             if key not in value:

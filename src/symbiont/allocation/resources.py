@@ -29,14 +29,15 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
 from symbiont.errors import CapabilityError, ResourcesError
 from symbiont.language.lexer import Source
+from symbiont.tomlfile import Path as KeyPath
+from symbiont.tomlfile import TomlFile, toml_kind
 
 KINDS = ("teleoperated", "autonomous")
 """The report's two kinds of resource; others may be written (a second robot, a tool)."""
@@ -131,97 +132,97 @@ def read_resources(path: Path | str) -> Resources:
 
 
 def parse_resources(source: Source) -> Resources:
-    try:
-        data = tomllib.loads(source.text)
-    except tomllib.TOMLDecodeError as e:
-        m = re.search(r"\(at line (\d+), column (\d+)\)$", str(e))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-        msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(e))
-        raise ResourcesError(source.name, line, col, f"expected valid TOML: {msg}") from None
-    places = _Places(source)
-    _known_keys(data, (), _TOP_KEYS, places)
-    handover = _seconds(data.get("handover_s", 0.0), ("handover_s",), places, zero_ok=True)
+    toml = TomlFile(source, ResourcesError)
+    data = toml.data
+    toml.known_keys(data, (), _TOP_KEYS)
+    handover = _seconds(data.get("handover_s", 0.0), ("handover_s",), toml, zero_ok=True)
     table = data.get("resources")
     if table is None:
         raise ResourcesError(source.name, 1, 1, "expected a [resources.NAME] table, found none")
     if not isinstance(table, dict):
-        raise places.error(
-            ("resources",), f"expected [resources.NAME] tables, found {_kind(table)}"
+        raise toml.error(
+            ("resources",), f"expected [resources.NAME] tables, found {toml_kind(table)}"
         )
     if not table:
-        raise places.error(("resources",), "expected at least one resource, found none")
-    resources = [_resource(name, value, places) for name, value in table.items()]
+        raise toml.error(("resources",), "expected at least one resource, found none")
+    resources = [_resource(name, value, toml) for name, value in table.items()]
     must_of: dict[str, str] = {}
     for r in resources:
         for action in sorted(r.must):
             other = must_of.setdefault(action, r.name)
             if other != r.name:
-                raise places.error(
+                raise _entry_error(
+                    toml,
                     ("resources", r.name, "must"),
+                    table[r.name]["must"],
+                    action,
                     f"expected {action!r} in the must list of one resource,"
                     f" found it in {other}'s and {r.name}'s",
-                    needle=action,
                 )
     return Resources(tuple(resources), handover, source.name)
 
 
-def _resource(name: str, value: object, places: _Places) -> Resource:
+def _resource(name: str, value: object, toml: TomlFile[ResourcesError]) -> Resource:
     path = ("resources", name)
     if not _NAME.match(name):
-        raise places.error(
+        raise toml.error(
             path, f"expected a resource name of letters, digits, '_' and '-', found {name!r}"
         )
     if not isinstance(value, dict):
-        raise places.error(path, f"expected a [resources.{name}] table, found {_kind(value)}")
-    _known_keys(value, path, _RESOURCE_KEYS, places)
+        raise toml.error(path, f"expected a [resources.{name}] table, found {toml_kind(value)}")
+    toml.known_keys(value, path, _RESOURCE_KEYS)
     kind = value.get("kind")
     kinds = " or ".join(map(repr, KINDS))
     if kind is None:
-        raise places.error(path, f"expected kind = {kinds} (or another), found none")
+        raise toml.error(path, f"expected kind = {kinds} (or another), found none")
     if not isinstance(kind, str) or not _NAME.match(kind):
-        raise places.error(path + ("kind",), f"expected a kind such as {kinds}, found {kind!r}")
+        raise toml.error(path + ("kind",), f"expected a kind such as {kinds}, found {kind!r}")
     if "default" not in value:
-        raise places.error(
+        raise toml.error(
             path, "expected default = { mean_s = ..., spread_s = ..., p_success = ... }, found none"
         )
-    default = _capability(value["default"], path + ("default",), places)
+    default = _capability(value["default"], path + ("default",), toml)
     actions = value.get("actions", {})
     if not isinstance(actions, dict):
-        raise places.error(
+        raise toml.error(
             path + ("actions",),
-            f"expected a [resources.{name}.actions] table of capabilities, found {_kind(actions)}",
+            f"expected a [resources.{name}.actions] table of capabilities,"
+            f" found {toml_kind(actions)}",
         )
     capabilities = {
-        action: _capability(cap, path + ("actions", action), places)
+        action: _capability(cap, path + ("actions", action), toml)
         for action, cap in actions.items()
     }
-    cannot = _names(value.get("cannot", []), path + ("cannot",), places)
-    must = _names(value.get("must", []), path + ("must",), places)
+    cannot = _names(value.get("cannot", []), path + ("cannot",), toml)
+    must = _names(value.get("must", []), path + ("must",), toml)
     for action in must:
         if action in cannot:
-            raise places.error(
+            raise _entry_error(
+                toml,
                 path + ("must",),
+                must,
+                action,
                 f"expected {action!r} in at most one of cannot and must, found it in both",
-                needle=action,
             )
     return Resource(name, kind, default, capabilities, frozenset(cannot), frozenset(must))
 
 
-def _capability(value: object, path: tuple[str, ...], places: _Places) -> Capability:
+def _capability(value: object, path: KeyPath, toml: TomlFile[ResourcesError]) -> Capability:
     if not isinstance(value, dict):
-        raise places.error(
+        raise toml.error(
             path,
-            f"expected {{ mean_s = ..., spread_s = ..., p_success = ... }}, found {_kind(value)}",
+            "expected { mean_s = ..., spread_s = ..., p_success = ... },"
+            f" found {toml_kind(value)}",
         )
-    _known_keys(value, path, _CAPABILITY_KEYS, places)
+    toml.known_keys(value, path, _CAPABILITY_KEYS)
     for key in _CAPABILITY_KEYS:
         if key not in value:
-            raise places.error(path, f"expected {key} in the capability, found none")
-    mean = _seconds(value["mean_s"], path + ("mean_s",), places, zero_ok=False)
-    spread = _seconds(value["spread_s"], path + ("spread_s",), places, zero_ok=True)
+            raise toml.error(path, f"expected {key} in the capability, found none")
+    mean = _seconds(value["mean_s"], path + ("mean_s",), toml, zero_ok=False)
+    spread = _seconds(value["spread_s"], path + ("spread_s",), toml, zero_ok=True)
     p = value["p_success"]
     if isinstance(p, bool) or not isinstance(p, int | float) or not 0 < p <= 1:
-        raise places.error(
+        raise toml.error(
             path + ("p_success",),
             f"expected a probability in (0, 1] for p_success, found {p!r}"
             " (an action a resource cannot do goes in its cannot list)",
@@ -229,7 +230,7 @@ def _capability(value: object, path: tuple[str, ...], places: _Places) -> Capabi
     return Capability(mean, spread, float(p))
 
 
-def _seconds(value: object, path: tuple[str, ...], places: _Places, zero_ok: bool) -> float:
+def _seconds(value: object, path: KeyPath, toml: TomlFile[ResourcesError], zero_ok: bool) -> float:
     ok = (
         not isinstance(value, bool)
         and isinstance(value, int | float)
@@ -238,124 +239,27 @@ def _seconds(value: object, path: tuple[str, ...], places: _Places, zero_ok: boo
     )
     if not ok:
         sign = "a non-negative" if zero_ok else "a positive"
-        raise places.error(
-            path, f"expected {sign} number of seconds for {path[-1]}, found {value!r}"
-        )
+        raise toml.error(path, f"expected {sign} number of seconds for {path[-1]}, found {value!r}")
     return float(value)  # type: ignore[arg-type]
 
 
-def _names(value: object, path: tuple[str, ...], places: _Places) -> tuple[str, ...]:
+def _names(value: object, path: KeyPath, toml: TomlFile[ResourcesError]) -> tuple[str, ...]:
     if not isinstance(value, list):
-        raise places.error(
-            path, f'expected an array of action names ["Name", ...], found {_kind(value)}'
+        raise toml.error(
+            path, f'expected an array of action names ["Name", ...], found {toml_kind(value)}'
         )
     for item in value:
         if not isinstance(item, str) or not item:
-            raise places.error(path, f"expected action names, found {item!r}")
+            raise toml.error(path, f"expected action names, found {item!r}")
     return tuple(value)
 
 
-def _known_keys(
-    table: Mapping[str, object], path: tuple[str, ...], known: tuple[str, ...], places: _Places
-) -> None:
-    for key in table:
-        if key not in known:
-            raise places.error(
-                path + (key,),
-                f"expected one of {', '.join(known)}, found the key {key!r}",
-                at_value=False,
-            )
-
-
-def _kind(value: object) -> str:
-    """How an error message names the TOML type of ``value``."""
-    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
-    kinds |= {list: "an array", dict: "a table"}
-    return kinds.get(type(value), "a date or time")
-
-
-_HEADER = re.compile(r"^[ \t]*\[\[?[ \t]*([^\]\n]*?)[ \t]*\]\]?", re.MULTILINE)
-
-
-def _key_pattern(key: str) -> str:
-    k = re.escape(key)
-    return rf"(?:{k}|\"{k}\"|'{k}')"
-
-
-class _Places:
-    """Where a key path (``resources.human.actions.Find.p_success``) is written.
-
-    The longest table header that begins the path is found first (``[resources.human]``),
-    then the rest of the path as a (dotted) assignment in that table, then as keys of the
-    inline table it is assigned. What cannot be found is placed at the nearest part found.
-    """
-
-    def __init__(self, source: Source) -> None:
-        self.source = source
-        self.headers: list[tuple[int, int, tuple[str, ...]]] = []
-        for m in _HEADER.finditer(source.text):
-            parts = m.group(1).split(".")
-            keys = tuple(k.strip().strip("\"'") for k in parts)
-            last = m.start(1) + len(m.group(1)) - len(parts[-1].lstrip())
-            self.headers.append((last, m.end(), keys))  # (the last key, the header's end)
-
-    def offsets(self, path: tuple[str, ...]) -> tuple[int, int]:
-        """Offsets of the key's text and of its value."""
-        text = self.source.text
-        start, end, done, key_at = 0, len(text), 0, 0
-        if self.headers:
-            end = self.headers[0][0]
-        best = max(
-            (h for h in self.headers if path[: len(h[2])] == h[2]),
-            key=lambda h: len(h[2]),
-            default=None,
-        )
-        if best is not None:
-            key_at, start, done = best[0], best[1], len(best[2])
-            following = [h[0] for h in self.headers if h[0] > start]
-            line_start = text.rfind("\n", 0, min(following, default=len(text))) + 1
-            end = line_start if following else len(text)
-            if done == len(path):
-                return key_at, key_at
-        value_at = key_at
-        rest = path[done:]
-        for width in range(len(rest), 0, -1):
-            dotted = r"[ \t]*\.[ \t]*".join(_key_pattern(k) for k in rest[:width])
-            pattern = re.compile(rf"^[ \t]*({dotted})[ \t]*=[ \t]*", re.MULTILINE)
-            m = pattern.search(text, start, end)
-            if m:
-                key_at, value_at, done = m.start(1), m.end(), done + width
-                break
-        else:
-            return key_at, key_at
-        for key in path[done:]:  # inside an inline table
-            line_end = text.find("\n", value_at)
-            line_end = len(text) if line_end < 0 else line_end
-            m = re.compile(rf"(?<![\w\"'-])({_key_pattern(key)})[ \t]*=[ \t]*").search(
-                text, value_at, line_end
-            )
-            if m is None:
-                break
-            key_at, value_at = m.start(1), m.end()
-        return key_at, value_at
-
-    def error(
-        self,
-        path: tuple[str, ...],
-        message: str,
-        at_value: bool = True,
-        needle: str | None = None,
-    ) -> ResourcesError:
-        """A ``ResourcesError`` placed at ``path`` (its value, or its key), or at the string
-        ``needle`` inside its value (an entry of an array)."""
-        key_at, value_at = self.offsets(path)
-        offset = value_at if at_value else key_at
-        if needle is not None:
-            text = self.source.text
-            line_end = text.find("\n", value_at)
-            m = re.compile(_key_pattern(needle)).search(
-                text, value_at, len(text) if line_end < 0 else line_end
-            )
-            offset = m.start() if m else offset
-        line, col = self.source.place(offset)
-        return ResourcesError(self.source.name, line, col, message)
+def _entry_error(
+    toml: TomlFile[ResourcesError],
+    path: KeyPath,
+    entries: Sequence[str],
+    entry: str,
+    message: str,
+) -> ResourcesError:
+    """An error placed at (the first) ``entry`` of the array of action names at ``path``."""
+    return toml.error((*path, entries.index(entry)), message)

@@ -6,6 +6,5 @@ V of valid expected readings -- and checks a frame of readings against a conditi
 ``expectations`` says what one v_ij may be and compiles it into a check; ``geometry`` gives
 the poses of named locations (derived for names no table lists) and the widths of objects;
 ``simulated`` reads a simulated world's true state as the sensors would, with noise and fault
-hooks; ``coverage`` reports which EMT conditions are monitorable; ``toml_places`` places
-errors in TOML files.
+hooks; ``coverage`` reports which EMT conditions are monitorable.
 """

@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -77,9 +76,9 @@ from symbiont.monitoring.sensor_model import (
     SimulationRule,
     ValidReadings,
 )
-from symbiont.monitoring.toml_places import Path as KeyPath
-from symbiont.monitoring.toml_places import TomlPlaces
 from symbiont.planning.unify import Unifier
+from symbiont.tomlfile import Path as KeyPath
+from symbiont.tomlfile import TomlFile, toml_kind
 
 __all__ = [  # the model's values, for ``from symbiont.monitoring.sensors import ...``
     "ConditionType",
@@ -109,47 +108,17 @@ def read_sensor_model(path: Path | str) -> SensorModel:
 
 
 def parse_sensor_model(source: Source) -> SensorModel:
-    try:
-        data = tomllib.loads(source.text)
-    except tomllib.TOMLDecodeError as e:
-        m = re.search(r"\(at line (\d+), column (\d+)\)$", str(e))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-        msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(e))
-        raise SensorModelError(source.name, line, col, f"expected valid TOML: {msg}") from None
-    return _Reader(source, data).model()
+    return _Reader(source).model()
 
 
-def _kind_of(value: object) -> str:
-    """How an error message names the TOML type of ``value``."""
-    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
-    kinds |= {list: "an array", dict: "a table"}
-    return kinds.get(type(value), "a date or time")
-
-
-class _Reader:
-    def __init__(self, source: Source, data: dict[str, object]) -> None:
-        self.source = source
-        self.data = data
-        self.places = TomlPlaces(source)
-
-    def fail(self, path: KeyPath, message: str, at_value: bool = True) -> SensorModelError:
-        return self.places.error(SensorModelError, path, message, at_value)
+class _Reader(TomlFile[SensorModelError]):
+    def __init__(self, source: Source) -> None:
+        super().__init__(source, SensorModelError)
 
     def table(self, value: object, path: KeyPath, what: str) -> dict[str, object]:
         if not isinstance(value, dict):
-            raise self.fail(path, f"expected {what}, found {_kind_of(value)}")
+            raise self.error(path, f"expected {what}, found {toml_kind(value)}")
         return value
-
-    def known_keys(
-        self, table: Mapping[str, object], path: KeyPath, known: tuple[str, ...]
-    ) -> None:
-        for key in table:
-            if key not in known:
-                raise self.fail(
-                    (*path, key),
-                    f"expected one of {', '.join(known)}, found the key {key!r}",
-                    at_value=False,
-                )
 
     def number(self, value: object, path: KeyPath, what: str, positive: bool = False) -> float:
         ok = (
@@ -160,13 +129,13 @@ class _Reader:
         )
         if not ok:
             sign = "a positive" if positive else "a non-negative"
-            raise self.fail(path, f"expected {sign} number for {what}, found {value!r}")
+            raise self.error(path, f"expected {sign} number for {what}, found {value!r}")
         return float(value)  # type: ignore[arg-type]
 
     def pose(self, value: object, path: KeyPath, what: str) -> Pose:
         pose = as_pose(value)
         if pose is None:
-            raise self.fail(
+            raise self.error(
                 path,
                 f"expected a pose [x, y, z, roll, pitch, yaw] (six numbers) for {what},"
                 f" found {value!r}",
@@ -197,7 +166,7 @@ class _Reader:
             )
         table = self.table(self.data["sensors"], ("sensors",), "[sensors.NAME] tables")
         if not table:
-            raise self.fail(("sensors",), "expected at least one sensor, found none")
+            raise self.error(("sensors",), "expected at least one sensor, found none")
         geometry = self.geometry()
         sensors = tuple(self.sensor(name, value) for name, value in table.items())
         types = self.condition_types(sensors)
@@ -206,20 +175,20 @@ class _Reader:
     def sensor(self, name: str, value: object) -> Sensor:
         path: KeyPath = ("sensors", name)
         if not _NAME.match(name):
-            raise self.fail(
+            raise self.error(
                 path, f"expected a sensor name of letters, digits and '_', found {name!r}", False
             )
         t = self.table(value, path, f"a [sensors.{name}] table")
         self.known_keys(t, path, _SENSOR_KEYS)
         if "kind" not in t:
-            raise self.fail(path, f"expected kind = {' | '.join(_KINDS)} for {name}, found none")
+            raise self.error(path, f"expected kind = {' | '.join(_KINDS)} for {name}, found none")
         kind = _KINDS.get(t["kind"]) if isinstance(t["kind"], str) else None
         if kind is None:
-            raise self.fail(
+            raise self.error(
                 (*path, "kind"), f"expected a kind {' | '.join(_KINDS)}, found {t['kind']!r}"
             )
         if "tolerance" in t and kind is SensorKind.BINARY:
-            raise self.fail(
+            raise self.error(
                 (*path, "tolerance"), "expected no tolerance for a binary sensor (it reads 0 or 1)"
             )
         tolerance = DEFAULT_TOLERANCE[kind]
@@ -238,13 +207,13 @@ class _Reader:
         self.known_keys(t, path, _SIMULATE_KEYS)
         for key in ("when", "value"):
             if key not in t:
-                raise self.fail(
+                raise self.error(
                     path, f"expected {key} in the simulation rule of {sensor}, found none"
                 )
         when_text = t["when"]
         if not isinstance(when_text, str):
-            raise self.fail(
-                (*path, "when"), f"expected a condition pattern, found {_kind_of(when_text)}"
+            raise self.error(
+                (*path, "when"), f"expected a condition pattern, found {toml_kind(when_text)}"
             )
         when = self.condition(
             when_text, self.places.value((*path, "when")) + 1, "a condition pattern"
@@ -270,15 +239,15 @@ class _Reader:
         try:
             v = parse_reading_value(value, kind, sensor)
         except ValueError as e:
-            raise self.fail(path, str(e)) from None
+            raise self.error(path, str(e)) from None
         if isinstance(v, Parameter) and v.variable and v.name not in variables:
             if not pattern:
-                raise self.fail(
+                raise self.error(
                     path,
                     f"expected a constant for otherwise (it is read when nothing matches the"
                     f" rule's condition), found *{v.name}",
                 )
-            raise self.fail(path, f"expected a variable of {pattern}, found *{v.name}")
+            raise self.error(path, f"expected a variable of {pattern}, found *{v.name}")
         return v
 
     def condition_types(self, sensors: tuple[Sensor, ...]) -> tuple[ConditionType, ...]:
@@ -292,15 +261,15 @@ class _Reader:
             pattern = self.condition(text, offset, "a condition pattern")
             for earlier in out:
                 if _subsumes(unifier, earlier.pattern, pattern):
-                    raise self.fail(
+                    raise self.error(
                         path,
                         f"expected condition types that can be told apart, found {pattern},"
                         f" which {earlier.pattern} (written before it) already matches",
                         at_value=False,
                     )
             if not isinstance(sets, list):
-                raise self.fail(
-                    path, f"expected an array of sets V (possibly empty), found {_kind_of(sets)}"
+                raise self.error(
+                    path, f"expected an array of sets V (possibly empty), found {toml_kind(sets)}"
                 )
             variables = {v.name for v in pattern.variables()}
             out.append(
@@ -325,7 +294,7 @@ class _Reader:
     ) -> ValidReadings:
         if isinstance(value, list):  # the report's notation: one per sensor, in S order
             if len(value) != len(sensors):
-                raise self.fail(
+                raise self.error(
                     path,
                     f"expected {len(sensors)} expectations, one per sensor"
                     f" ({', '.join(s.name for s in sensors)}), found {len(value)}",
@@ -336,16 +305,16 @@ class _Reader:
         elif isinstance(value, dict):
             items = [(k, v, (*path, k)) for k, v in value.items()]
         else:
-            raise self.fail(
+            raise self.error(
                 path,
                 'expected a set of expectations { sensor = "...", ... } or'
-                f' ["...", ...] (one per sensor), found {_kind_of(value)}',
+                f' ["...", ...] (one per sensor), found {toml_kind(value)}',
             )
         out: list[tuple[str, Expectation]] = []
         for name, written, at in items:
             sensor = by_name.get(name)
             if sensor is None:
-                raise self.fail(
+                raise self.error(
                     at,
                     f"expected a sensor of S ({', '.join(by_name)}), found {name!r}",
                     at_value=False,
@@ -353,9 +322,9 @@ class _Reader:
             try:
                 e = parse_expectation(written, sensor.kind, name)
             except ValueError as err:
-                raise self.fail(at, str(err)) from None
+                raise self.error(at, str(err)) from None
             if isinstance(e, Parameter) and e.variable and e.name not in variables:
-                raise self.fail(at, f"expected a variable of {pattern}, found *{e.name}")
+                raise self.error(at, f"expected a variable of {pattern}, found *{e.name}")
             if not isinstance(e, DontCare):
                 out.append((name, e))
         return ValidReadings(tuple(out))
@@ -414,13 +383,13 @@ class _Reader:
         value = written[name]
         while isinstance(value, str):
             if value not in written:
-                raise self.fail(
+                raise self.error(
                     ("locations", seen[-1]),
                     f"expected a pose or the name of a location of [locations], found {value!r}",
                 )
             if value in seen:
                 cycle = " -> ".join([*seen, value])
-                raise self.fail(
+                raise self.error(
                     ("locations", name), f"expected a pose, found a cycle of names {cycle}"
                 )
             seen.append(value)

@@ -32,8 +32,6 @@ cannot hold ``-``. A malformed file raises ``RecoveryFileError`` at its place.
 from __future__ import annotations
 
 import enum
-import re
-import tomllib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,6 +50,8 @@ from symbiont.language.terms import (
     Wildcard,
 )
 from symbiont.planning.unify import Bindings, Unifier, resolve_condition
+from symbiont.tomlfile import Path as KeyPath
+from symbiont.tomlfile import TomlFile, toml_kind
 
 
 class ConditionCheck(enum.Enum):
@@ -260,15 +260,10 @@ def read_plan_fixes(
 def parse_plan_fixes(
     source: Source, types: ObjectTypes | None = None, rules: RuleSet | None = None
 ) -> PlanFixes:
-    try:
-        data = tomllib.loads(source.text)
-    except tomllib.TOMLDecodeError as e:
-        m = re.search(r"\(at line (\d+), column (\d+)\)$", str(e))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-        msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(e))
-        raise RecoveryFileError(source.name, line, col, f"expected valid TOML: {msg}") from None
+    toml = TomlFile(source, RecoveryFileError)
+    data = toml.data
     events = data.get("events", [])
-    places = _Places(source, len(events) if isinstance(events, list) else 0)
+    places = _Places(toml, len(events) if isinstance(events, list) else 0)
     for key in data:
         if key not in _TOP_KEYS:
             raise places.error(
@@ -276,14 +271,14 @@ def parse_plan_fixes(
             )
     if not isinstance(events, list):
         raise places.error(
-            places.top_key("events"), f"expected [[events]] tables, found {_kind(events)}"
+            places.top_key("events"), f"expected [[events]] tables, found {toml_kind(events)}"
         )
     out: list[ProblemEvent] = []
     seen: dict[str, int] = {}
     for i, table in enumerate(events):
         if not isinstance(table, dict):
             raise places.error(
-                places.table(i), f"expected a table for each event, found {_kind(table)}"
+                places.table(i), f"expected a table for each event, found {toml_kind(table)}"
             )
         event = _Event(places, i, table, types, rules).build()
         first = seen.setdefault(str(event.name), i)
@@ -361,28 +356,25 @@ class _Event:
         at = self.places.value(self.i, key)
         if not isinstance(value, str):
             raise self.places.error(
-                at, f"expected a condition string for {key!r}, found {_kind(value)}"
+                at, f"expected a condition string for {key!r}, found {toml_kind(value)}"
             )
-        literals = self.places.strings(at)
-        return self.parse(value, literals[0] if literals else (at, None))
+        return self.parse(value, self.places.strings(self.i, key, value)[0])
 
     def fix(self) -> list[Condition]:
         value = self.table["fix"]
         at = self.places.value(self.i, "fix")
         if not isinstance(value, list):
             raise self.places.error(
-                at, f'expected fix = ["Action(...)", ...], found {_kind(value)}'
+                at, f'expected fix = ["Action(...)", ...], found {toml_kind(value)}'
             )
         if not value:
             raise self.places.error(at, "expected at least one subtask in the plan fix, found none")
-        literals = self.places.strings(at)
-        if len(literals) != len(value):
-            literals = [(at, None)] * len(value)
         out = []
-        for item, literal in zip(value, literals, strict=True):
+        for item, literal in zip(value, self.places.strings(self.i, "fix", value), strict=True):
             if not isinstance(item, str):
                 raise self.places.error(
-                    literal[0], f"expected an action string in the plan fix, found {_kind(item)}"
+                    literal[0],
+                    f"expected an action string in the plan fix, found {toml_kind(item)}",
                 )
             out.append(self.parse(item, literal))
         return out
@@ -393,9 +385,7 @@ class _Event:
         value = self.table["check"]
         at = self.places.value(self.i, "check")
         items = value if isinstance(value, list) else [value]
-        literals = self.places.strings(at)
-        if len(literals) != len(items):
-            literals = [(at, None)] * len(items)
+        literals = self.places.strings(self.i, "check", value)
         if not items:
             raise self.places.error(at, "expected at least one check, found none")
         known = ", ".join(repr(k) for k in _CHECKS)
@@ -403,7 +393,7 @@ class _Event:
         for item, (offset, _) in zip(items, literals, strict=True):
             check = _CHECKS.get(item) if isinstance(item, str) else None
             if check is None:
-                found = repr(item) if isinstance(item, str) else _kind(item)
+                found = repr(item) if isinstance(item, str) else toml_kind(item)
                 raise self.places.error(offset, f"expected a check among {known}, found {found}")
             out.add(check)
         return frozenset(out)
@@ -458,114 +448,52 @@ class _Event:
             )
 
 
-def _kind(value: object) -> str:
-    """How an error message names the TOML type of ``value``."""
-    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
-    kinds |= {list: "an array", dict: "a table"}
-    return kinds.get(type(value), "a date or time")
-
-
-_EVENTS_HEADER = re.compile(r"^[ \t]*\[\[[ \t]*events[ \t]*\]\]", re.MULTILINE)
-
-
 class _Places:
     """Where the parts of a recovery file are written, as offsets into its text.
 
-    Each ``[[events]]`` header starts a table; a key is found as ``key =`` at the start of
-    a line of its table, and the strings of a value by scanning its TOML literals. Events
-    written another way (an inline ``events = [...]``) are all placed at ``events``.
+    An event written as an ``[[events]]`` table is placed at the start of its header, its
+    keys and strings where they are written. Events written another way (an inline
+    ``events = [...]``) are all placed at ``events``.
     """
 
-    def __init__(self, source: Source, count: int) -> None:
-        self.source = source
-        text = source.text
-        heads = [m.start() for m in _EVENTS_HEADER.finditer(text)]
-        if len(heads) == count:
-            self.tables = list(zip(heads, [*heads[1:], len(text)][:count], strict=True))
-        else:
-            at = self.top_key("events")
-            self.tables = [(at, at)] * count
+    def __init__(self, toml: TomlFile[RecoveryFileError], count: int) -> None:
+        self.toml = toml
+        self.source = toml.source
+        self.places = toml.places
+        heads = [self.places.header(("events", i)) for i in range(count)]
+        self.by_header = None not in heads
+        inline = self.top_key("events")
+        self.tables = [inline if at is None else at for at in heads]
 
     def error(self, offset: int, message: str) -> RecoveryFileError:
-        line, col = self.source.place(offset)
-        return RecoveryFileError(self.source.name, line, col, message)
+        return self.toml.error_at(offset, message)
 
     def top_key(self, key: str) -> int:
-        """The offset of a top-level key (before the first table), else 0."""
-        text = self.source.text
-        first = min((m.start() for m in re.finditer(r"^[ \t]*\[", text, re.M)), default=len(text))
-        m = re.compile(rf"^[ \t]*(\"?{re.escape(key)}\"?)[ \t]*=", re.M).search(text, 0, first)
-        if m is not None:
-            return m.start(1)
-        m = re.compile(rf"^[ \t]*\[+[ \t]*({re.escape(key)})\b", re.M).search(text)
-        return m.start(1) if m else 0
+        """The offset of a top-level key, or of its name in a table header, else 0."""
+        return self.places.name((key,))
 
     def table(self, i: int) -> int:
-        return self.tables[i][0]
+        return self.tables[i]
 
-    def _key(self, i: int, key: str) -> re.Match[str] | None:
-        start, end = self.tables[i]
-        pattern = re.compile(rf"^[ \t]*([\"']?{re.escape(key)}[\"']?)[ \t]*=[ \t]*", re.M)
-        return pattern.search(self.source.text, start, end)
+    def _path(self, i: int, key: str) -> KeyPath | None:
+        path = ("events", i, key)
+        return path if self.by_header and self.places.written(path) else None
 
     def key(self, i: int, key: str) -> int:
-        m = self._key(i, key)
-        return m.start(1) if m else self.table(i)
+        path = self._path(i, key)
+        return self.table(i) if path is None else self.places.key(path)
 
     def value(self, i: int, key: str) -> int:
-        m = self._key(i, key)
-        return m.end() if m else self.table(i)
+        path = self._path(i, key)
+        return self.table(i) if path is None else self.places.value(path)
 
-    def strings(self, at: int) -> list[tuple[int, str | None]]:
-        """The entries of the value at ``at`` (one value, or each of an array's): where
-        each begins and, for a string on one line, its raw text between the quotes."""
-        text = self.source.text
-        if not text.startswith("[", at):
-            return [_entry_at(text, at)[0]]
-        out = []
-        i = at + 1
-        while i < len(text) and text[i] != "]":
-            ch = text[i]
-            if ch == "#":
-                nl = text.find("\n", i)
-                i = len(text) if nl < 0 else nl
-            elif ch in " \t\r\n,":
-                i += 1
-            else:
-                entry, i = _entry_at(text, i)
-                out.append(entry)
-        return out
-
-
-def _entry_at(text: str, i: int) -> tuple[tuple[int, str | None], int]:
-    """The TOML value that begins at ``i``: (``i``, raw text of a one-line string or
-    ``None``), and where it ends."""
-    if text[i : i + 1] in ("'", '"'):
-        return _string_at(text, i)
-    depth = 0
-    j = i
-    while j < len(text):
-        ch = text[j]
-        if ch in "[{":
-            depth += 1
-        elif ch in "]}":
-            if depth == 0:
-                break
-            depth -= 1
-        elif ch in ",\n" and depth == 0:
-            break
-        j += 1
-    return (i, None), j
-
-
-def _string_at(text: str, i: int) -> tuple[tuple[int, str | None], int]:
-    """The TOML string literal opening at ``i``: (offset, raw one-line text), and where it
-    ends."""
-    q = text[i]
-    if text.startswith(q * 3, i):
-        end = text.find(q * 3, i + 3)
-        return (i, None), (len(text) if end < 0 else end + 3)
-    j = i + 1
-    while j < len(text) and text[j] != q and text[j] != "\n":
-        j += 2 if q == '"' and text[j] == "\\" else 1
-    return (i, text[i + 1 : j]), j + 1
+    def strings(self, i: int, key: str, value: object) -> list[tuple[int, str | None]]:
+        """The entries of ``value``, that of ``key`` in event ``i`` (itself, or each of an
+        array's): where each begins and, for a string on one line, its raw text between
+        the quotes."""
+        path = self._path(i, key)
+        n = len(value) if isinstance(value, list) else 1
+        if path is None:
+            return [(self.table(i), None)] * n
+        entries = [(*path, k) for k in range(n)] if isinstance(value, list) else [path]
+        return [(self.places.value(e), self.places.raw_string(e)) for e in entries]

@@ -1,4 +1,9 @@
-"""Where the keys and values of a TOML file are written, so that errors have a place.
+"""Reading a TOML input file so that every error in it has a place (FILE:LINE:COL).
+
+The job, resources, sensors, recovery and learned-capabilities files are TOML. ``TomlFile``
+reads one: its data (a syntax error placed where ``tomllib`` found it), where each of its
+keys and values is written, and errors of the reader's kind placed at them; ``toml_kind``
+names a value's TOML type for the messages.
 
 ``tomllib`` reads a file's values but not where they are. ``TomlPlaces`` scans the text once
 -- after ``tomllib`` has accepted it, so the scan may assume valid TOML -- and records, for
@@ -20,7 +25,8 @@ from __future__ import annotations
 
 import re
 import tomllib
-from typing import TypeVar
+from collections.abc import Mapping
+from typing import Any, Generic, TypeVar
 
 from symbiont.errors import InputError
 from symbiont.language.lexer import Source
@@ -31,6 +37,50 @@ E = TypeVar("E", bound=InputError)
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _SPACE = " \t"
 _SCALAR = re.compile(r"[^,\]}\r\n#]*")
+_DECODE_PLACE = re.compile(r"\(at line (\d+), column (\d+)\)$")
+_DECODE_WHERE = re.compile(r"\s*\(at (line \d+, column \d+|end of document)\)$")
+
+
+def toml_kind(value: object) -> str:
+    """How an error message names the TOML type of ``value``."""
+    kinds = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
+    kinds |= {list: "an array", dict: "a table"}
+    return kinds.get(type(value), "a date or time")
+
+
+class TomlFile(Generic[E]):
+    """One TOML input file, read: its data, the places of its parts, and its kind of error."""
+
+    def __init__(self, source: Source, error: type[E]) -> None:
+        self.source = source
+        self.error_kind = error
+        try:
+            self.data: dict[str, Any] = tomllib.loads(source.text)
+        except tomllib.TOMLDecodeError as e:
+            m = _DECODE_PLACE.search(str(e))
+            line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
+            msg = _DECODE_WHERE.sub("", str(e))
+            raise error(source.name, line, col, f"expected valid TOML: {msg}") from None
+        self.places = TomlPlaces(source)
+
+    def error_at(self, offset: int, message: str) -> E:
+        line, col = self.source.place(offset)
+        return self.error_kind(self.source.name, line, col, message)
+
+    def error(self, path: Path, message: str, at_value: bool = True) -> E:
+        """An error placed at the value of ``path`` (or at its key)."""
+        places = self.places
+        return self.error_at(places.value(path) if at_value else places.key(path), message)
+
+    def known_keys(self, table: Mapping[str, object], path: Path, known: tuple[str, ...]) -> None:
+        """Raise the error of the first key of ``table`` (at ``path``) not in ``known``."""
+        for key in table:
+            if key not in known:
+                raise self.error(
+                    (*path, key),
+                    f"expected one of {', '.join(known)}, found the key {key!r}",
+                    at_value=False,
+                )
 
 
 class TomlPlaces:
@@ -40,6 +90,8 @@ class TomlPlaces:
         self.source = source
         self._keys: dict[Path, int] = {}
         self._values: dict[Path, int] = {}
+        self._named: dict[Path, int] = {}  # a table named only inside a longer header
+        self._headers: dict[Path, int] = {}  # a table -> the start of its header's line
         self._entries: dict[Path, int] = {}  # array of tables -> index of its last entry
         self._text = source.text
         self._scan()
@@ -61,14 +113,32 @@ class TomlPlaces:
         """Offset of the value of ``path``."""
         return self._find(self._values, path)
 
+    def name(self, path: Path) -> int:
+        """Offset of the key that names ``path``, also where only a longer table header
+        names it (``[resources.crane.actions]`` names ``resources.crane``)."""
+        at = self._keys.get(path, self._named.get(path))
+        return self.key(path) if at is None else at
+
+    def written(self, path: Path) -> bool:
+        """Whether ``path`` itself is written (not only a prefix of it)."""
+        return path in self._values
+
+    def header(self, path: Path) -> int | None:
+        """Offset of the line of the header that opens the table at ``path``, if one does."""
+        return self._headers.get(path)
+
     def key_is_quoted(self, path: Path) -> bool:
         at = self._keys.get(path)
         return at is not None and self._text[at : at + 1] in ('"', "'")
 
-    def error(self, kind: type[E], path: Path, message: str, at_value: bool = True) -> E:
-        """A ``kind`` error placed at the value of ``path`` (or at its key)."""
-        line, col = self.source.place(self.value(path) if at_value else self.key(path))
-        return kind(self.source.name, line, col, message)
+    def raw_string(self, path: Path) -> str | None:
+        """The text between the quotes of the value of ``path``, escapes as written, if it
+        is a one-line string; else ``None``."""
+        at = self._values.get(path)
+        text = self._text
+        if at is None or text[at : at + 1] not in ('"', "'") or text.startswith(text[at] * 3, at):
+            return None
+        return text[at + 1 : self._string_end(at) - 1]
 
     # -- the scan -------------------------------------------------------------------------
 
@@ -96,31 +166,36 @@ class TomlPlaces:
         i = self._skip(0, True)
         while i < n:
             if text.startswith("[[", i):
+                line = i
                 keys, i = self._key(i + 2)
-                path = self._resolve(tuple(k for k, _ in keys))
+                path = self._resolve(keys)
                 index = self._entries.get(path, -1) + 1
                 self._entries[path] = index
                 self._record(path, keys[-1][1], keys[-1][1])
                 table = (*path, index)
                 self._record(table, keys[-1][1], keys[-1][1])
+                self._headers.setdefault(table, text.rfind("\n", 0, line) + 1)
                 i = self._skip(i, False) + 2  # ']]'
             elif text[i] == "[":
+                line = i
                 keys, i = self._key(i + 1)
-                table = self._resolve(tuple(k for k, _ in keys))
+                table = self._resolve(keys)
                 self._record(table, keys[-1][1], keys[-1][1])
+                self._headers.setdefault(table, text.rfind("\n", 0, line) + 1)
                 i = self._skip(i, False) + 1  # ']'
             else:
                 i = self._assignment(i, table)
             i = self._skip(i, True)
 
-    def _resolve(self, keys: tuple[str, ...]) -> Path:
+    def _resolve(self, keys: list[tuple[str, int]]) -> Path:
         """A header's path, with the current entry of every array of tables it passes."""
         path: Path = ()
-        for k in keys[:-1]:
+        for k, at in keys[:-1]:
             path = (*path, k)
+            self._named.setdefault(path, at)
             if path in self._entries:
                 path = (*path, self._entries[path])
-        return (*path, keys[-1])
+        return (*path, keys[-1][0])
 
     def _key(self, i: int) -> tuple[list[tuple[str, int]], int]:
         """A (dotted) key at ``i``: its parts with their offsets, and the offset after it."""
