@@ -42,9 +42,9 @@ from rich.table import Table
 
 from symbiont.job import load_job, read_job_file
 from symbiont.language.terms import Condition
+from symbiont.planners import PLANNERS
 from symbiont.planning.goalstack import GoalStackPlanner
 from symbiont.planning.problem import PlanningProblem
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.steps import PlanStep, apply_step
 from symbiont.planning.validate import validate_plan
 from symbiont.planning.world import WorldModel

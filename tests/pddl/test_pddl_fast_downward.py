@@ -13,9 +13,9 @@ from symbiont.pddl.fast_downward import (
     FastDownwardPlanner,
     fast_downward_available,
 )
+from symbiont.planners import PLANNERS
 from symbiont.planning.emt import build_emt
 from symbiont.planning.problem import Limits, PlanStatus
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import build_task_tree
 from symbiont.planning.validate import validate_plan
 

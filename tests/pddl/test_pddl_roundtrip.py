@@ -17,8 +17,8 @@ from symbiont.job import Job, load_job, read_job_file
 from symbiont.pddl.export import export_pddl
 from symbiont.pddl.files import write_pddl
 from symbiont.pddl.importer import import_pddl
+from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits, PlanResult
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.validate import validate_plan
 
 from conftest import load_example

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.validate import validate_plan
 
 from conftest import REPO, load_example, make_problem

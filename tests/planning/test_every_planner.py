@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import pytest
 
+from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits, PlanStatus
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.validate import validate_plan
 
 from conftest import EXAMPLES, load_example

@@ -236,7 +236,7 @@ class PlanRequested(Request):
     """Executive (or any module) -> Job Planner: plan from ``state`` to ``goal`` (2.3).
 
     Sent at the start of a run with the job's environmental conditions (2.2.3); ``planner``
-    names one of the planners of ``symbiont.planning.registry`` ("" for the job's default).
+    names one of the planners of ``symbiont.planners`` ("" for the job's default).
     Answered by PlanReady or PlanFailed.
     """
 

@@ -41,9 +41,9 @@ from symbiont.execution.convert import (
     tree_from_data,
 )
 from symbiont.job import Job
+from symbiont.planners import PLANNERS
 from symbiont.planning.emt import build_emt
 from symbiont.planning.problem import Limits
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import TaskTree, build_task_tree
 
 

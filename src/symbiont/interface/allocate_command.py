@@ -23,8 +23,8 @@ from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
 from symbiont.allocation.resources import Resources, read_resources
 from symbiont.errors import AllocationError, JobFileError
 from symbiont.job import Job
+from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import TaskTree, build_task_tree
 
 if TYPE_CHECKING:

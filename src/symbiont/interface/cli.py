@@ -27,9 +27,9 @@ from symbiont.language.lexer import Source
 from symbiont.language.lint import lint_rules
 from symbiont.language.parser import parse_plan
 from symbiont.language.terms import Condition
+from symbiont.planners import PLANNERS
 from symbiont.planning.emt import build_emt
 from symbiont.planning.problem import Limits
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.task_tree import build_task_tree
 from symbiont.planning.validate import validate_plan
 

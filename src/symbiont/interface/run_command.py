@@ -38,7 +38,7 @@ Answer = TypeVar("Answer")
 def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
     from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
     from symbiont.interface.cli import _add_job_arguments  # cli imports this module
-    from symbiont.planning.registry import PLANNERS
+    from symbiont.planners import PLANNERS
 
     p = subparsers.add_parser("run", help="execute a job in the simulated cell")
     _add_job_arguments(p)

@@ -7,7 +7,7 @@ Pure library code, called by the Automated Monitor once the human has answered *
       -> fixes.PlanFixes.recognise     the problem event p_k of P and its instantiated fix F_k
       -> kernel.replay_suffix          does F_k + the rest of the plan replay to the goal?
       -> kernel.latest_kernel          else: the latest point of the old plan still valid
-      -> registry.PLANNERS[planner]    else: a complete replan from the current world
+      -> planners.PLANNERS[planner]    else: a complete replan from the current world
       => repair.Recovery               kind, the new remainder of the plan, reason, seconds
 
 ``fixes`` reads the problem events P and plan fixes FX (``recovery.toml``); ``kernel`` finds

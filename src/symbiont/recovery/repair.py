@@ -41,8 +41,8 @@ from collections.abc import Sequence, Set
 from dataclasses import dataclass, replace
 
 from symbiont.language.terms import Condition, Operator, RuleSet
+from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits, Planner, PlanningProblem
-from symbiont.planning.registry import PLANNERS
 from symbiont.planning.steps import PlanStep, matches_pattern
 from symbiont.planning.unify import Unifier
 from symbiont.planning.validate import validate_plan
