@@ -78,6 +78,8 @@ class JobInputs:
     """The sensor model: the suite S and the valid readings V of each condition type (3.2.1)."""
     recovery: Path | None = None
     """The problem events P and their plan fixes FX (3.3)."""
+    job_file: Path | None = None
+    """The ``job.toml`` these inputs were read from (none: flags only)."""
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
     goal_verbatim: bool = True
@@ -152,6 +154,7 @@ def read_job_file(path: Path) -> JobInputs:
         resources=file("resources"),
         sensors=file("sensors"),
         recovery=file("recovery"),
+        job_file=path,
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
     )
@@ -265,6 +268,23 @@ def _goal_source(text: str, place: tuple[str, int, int]) -> Source:
     """A source for goal text written at ``place``, so errors point into that file."""
     name, line, col = place
     return Source(name, "\n" * (line - 1) + " " * (col - 1) + text)
+
+
+INPUT_FILES = (
+    "job_file", "rules", "state", "goal_file", "types", "difficulties",
+    "resources", "sensors", "recovery",
+)  # fmt: skip
+"""The fields of ``JobInputs`` that name files, in the order a run header lists them."""
+
+
+def input_files(inputs: JobInputs) -> tuple[tuple[str, Path], ...]:
+    """Every file the inputs name, as (role, path); ``job_file`` is the role ``job``."""
+    out = []
+    for key in INPUT_FILES:
+        path = getattr(inputs, key)
+        if path is not None:
+            out.append(("job" if key == "job_file" else key, path))
+    return tuple(out)
 
 
 def override(inputs: JobInputs, **changes: object) -> JobInputs:

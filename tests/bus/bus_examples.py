@@ -24,7 +24,9 @@ from symbiont.bus.messages import (
     HumanDecisionRequested,
     JobAborted,
     JobCompleted,
+    JobFileData,
     Message,
+    OptionData,
     Override,
     Overrun,
     PlanFailed,
@@ -33,6 +35,7 @@ from symbiont.bus.messages import (
     PlanRevised,
     ReallocateRequested,
     ReplanRequested,
+    RunStarted,
     SensorReading,
     SubtaskCompleted,
     SubtaskData,
@@ -103,6 +106,19 @@ READINGS = (
 )
 
 EXAMPLES: tuple[Message, ...] = (
+    RunStarted(
+        time_s=0.0,
+        sender=EXECUTIVE,
+        job="cranfield",
+        version="0.1.0",
+        seed=7,
+        planner="goalstack",
+        policy="min-time-handover",
+        started_utc="2026-12-16T20:45:01.123Z",
+        files=(JobFileData("rules", "examples/cranfield/rules.txt", "ab" * 32),),
+        options=(OptionData("approve", "true"), OptionData("realtime", "")),
+        monitored=True,
+    ),
     GoalGiven(time_s=0.0, sender=HUMAN_INTERFACE, correlation_id="h#1", job="cranfield", goal=GOAL),
     PlanRequested(
         time_s=0.0,

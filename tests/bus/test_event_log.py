@@ -74,7 +74,7 @@ def test_a_bus_sink_records_the_whole_conversation(tmp_path: Path) -> None:
                 bus.publish(message)
         bus.run_until_idle()
     assert read_events(log.path) == delivered
-    assert [type(m).__name__ for m in delivered][:2] == ["GoalGiven", "PlanReady"]
+    assert [type(m).__name__ for m in delivered][:3] == ["RunStarted", "GoalGiven", "PlanReady"]
 
 
 def write_lines(path: Path, *lines: str) -> Path:

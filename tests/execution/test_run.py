@@ -68,8 +68,18 @@ def test_runs_are_reproducible_from_the_seed(tmp_path: Path) -> None:
     b = cranfield_run(tmp_path / "b", seed=7)
     c = cranfield_run(tmp_path / "c", seed=8)
     assert a.log and b.log
-    assert a.log.read_text() == b.log.read_text()
+    # the same messages, but for the header's wall-clock start
+    header_a, *rest_a = a.log.read_text().splitlines()
+    header_b, *rest_b = b.log.read_text().splitlines()
+    assert rest_a == rest_b
+    assert _without_start(header_a) == _without_start(header_b)
     assert a.makespan_s == b.makespan_s != c.makespan_s
+
+
+def _without_start(line: str) -> dict[str, object]:
+    data = json.loads(line)
+    assert data.pop("started_utc")
+    return data
 
 
 def test_the_event_log_replays_to_the_final_world_model(tmp_path: Path) -> None:

@@ -323,7 +323,7 @@ def test_broken_input_with_output_file_loses_nothing_already_saved(tmp_path: Pat
 def test_output_into_a_missing_folder_names_the_output(tmp_path: Path) -> None:
     output = tmp_path / "no-such-folder" / "plan.txt"
     done = _run(["plan", str(MINIMAL), "-o", str(output)])
-    assert done.returncode == 2
+    assert done.returncode == 3  # the environment failed, not the input (exitcodes.py)
     assert done.stderr.startswith(f"{output}:1:1: ")
     assert len(done.stderr.splitlines()) == 1
 

@@ -12,6 +12,9 @@ sent it. A ``Request`` goes to the one module that answers its type and is answe
 ``Reply`` with the same ``correlation_id`` (``REPLY_TYPES`` lists the replies each request
 may get); every other message is published to whoever subscribes.
 
+Every run begins with ``RunStarted``, its header: what was run, with which options and files
+(the first line of every event log).
+
 The program flows of the reasoning modules, as Figs. 5-7 would draw them (the report
 describes them but does not show them)::
 
@@ -59,7 +62,7 @@ import json
 import math
 import types
 import typing
-from dataclasses import dataclass, fields, is_dataclass
+from dataclasses import MISSING, dataclass, fields, is_dataclass
 from typing import Any
 
 from symbiont.bus.errors import BusError, MessageDecodeError
@@ -176,6 +179,26 @@ class SensorReading:
     value: Reading
 
 
+@dataclass(frozen=True, slots=True)
+class JobFileData:
+    """One file a run read: its role in the job, its path and the SHA-256 of its content."""
+
+    role: str
+    """``job`` (job.toml), ``rules``, ``state``, ``goal_file``, ``types``, ``difficulties``,
+    ``resources``, ``sensors``, ``recovery``, ``scenario``, ..."""
+    path: str
+    sha256: str
+    """The hex digest of the bytes read, so a log says which version of the file it ran."""
+
+
+@dataclass(frozen=True, slots=True)
+class OptionData:
+    """One option a run was started with, by its flag's name, its value as text."""
+
+    name: str
+    value: str
+
+
 # -- messages -------------------------------------------------------------------------------
 
 
@@ -215,6 +238,33 @@ class Reply(Message):
             isinstance(self.correlation_id, str) and self.correlation_id != "",
             f"{type(self).__name__}.correlation_id: a reply names the request it answers",
         )
+
+
+# The start of a run
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunStarted(Message):
+    """The run itself -> all: the header of a run, the first line of every event log.
+
+    Says what was run and how, so a log can be understood (and the run repeated) on its
+    own: the Symbiont ``version``, the random ``seed``, the ``planner`` and allocation
+    ``policy``, the ``options`` given, every file of the job with the SHA-256 of its content,
+    and ``started_utc``, the wall-clock start (ISO 8601, UTC; ``time_s`` is the run clock's).
+    Later concerns extend this message with fields of their own, each with a default, rather
+    than adding headers: a log written before a field existed still reads.
+    """
+
+    job: str
+    version: str
+    seed: int
+    planner: str
+    policy: str
+    started_utc: str
+    files: tuple[JobFileData, ...] = ()
+    options: tuple[OptionData, ...] = ()
+    monitored: bool = False
+    """Whether the Automated Monitor watches the run (a sensor model and no ``--no-monitor``)."""
 
 
 # Planning (Section 2)
@@ -570,6 +620,7 @@ class JobAborted(Message):
 MESSAGE_TYPES: dict[str, type[Message]] = {
     cls.__name__: cls
     for cls in (
+        RunStarted,
         GoalGiven,
         PlanRequested,
         PlanReady,
@@ -629,6 +680,13 @@ def _fields_of(cls: type) -> tuple[tuple[str, object], ...]:
         cached = tuple((f.name, hints[f.name]) for f in fields(cls))
         _HINTS[cls] = cached
     return cached
+
+
+def _defaulted(cls: type) -> frozenset[str]:
+    """The fields of ``cls`` that have a default."""
+    return frozenset(
+        f.name for f in fields(cls) if f.default is not MISSING or f.default_factory is not MISSING
+    )
 
 
 def _is_union(hint: object) -> bool:
@@ -753,6 +811,8 @@ def _build(cls: type, data: JSON, path: str, skip: str = "") -> object:
     values: dict[str, object] = {}
     for name, hint in names:
         if name not in data:
+            if name in _defaulted(cls):
+                continue  # a field added later: a record written before it still reads
             raise BusError(f"{path}: missing field {name!r}")
         values[name] = _decode(data[name], hint, f"{path}.{name}")
     return cls(**values)

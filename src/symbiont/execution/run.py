@@ -10,8 +10,9 @@ model from a log.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 
 from symbiont.allocation.learning import Learner
@@ -31,6 +32,7 @@ from symbiont.bus.messages import (
 from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
 from symbiont.execution.convert import conditions_from, patterns_from
 from symbiont.execution.executive import Executive, ExecutiveOptions
+from symbiont.execution.header import run_started
 from symbiont.execution.modules import (
     AllocatorModule,
     Approver,
@@ -172,20 +174,37 @@ def run_job(
     limits: Limits | None = None,
     monitoring: Monitoring | None = None,
     decider: Decider | None = None,
+    options: Mapping[str, object] = {},  # noqa: B006 -- read only
+    files: Iterable[tuple[str, Path]] = (),
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell.
 
     ``decider`` answers the Automated Monitor's questions (3.2.1); without it the scenario's
-    scripted answers do (``ScriptedHuman``)."""
+    scripted answers do (``ScriptedHuman``). ``options`` (the flags given) and ``files``
+    (role, path: files read beside the job's, such as ``scenario``) go into the run's
+    header, ``RunStarted``, the first message sent and the first line of the event log."""
     clock = clock or VirtualClock()
     bus = InProcessBus()
     recorder = _Recorder()
     bus.add_sink(recorder)
-    log = EventLog.create(job.name, runs) if runs is not None else None
+    started = datetime.now(UTC)
+    log = EventLog.create(job.name, runs, started) if runs is not None else None
     if log is not None:
         bus.add_sink(log.write)
     if watch is not None:
         bus.add_sink(watch)
+    header = run_started(
+        job,
+        seed=seed,
+        planner=planner,
+        policy=policy,
+        options=options,
+        files=files,
+        monitored=monitoring is not None,
+        started=started,
+        time_s=clock.now(),
+    )
+    bus.publish(header)
     scheduler = Scheduler(clock, bus)
     world = SimulatedWorld(job.problem.state)
     rng = random.Random(seed)

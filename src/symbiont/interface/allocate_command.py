@@ -70,7 +70,8 @@ def _override(text: str) -> tuple[int, str]:
 
 def run_allocate(args: argparse.Namespace) -> int:
     from symbiont.allocation.allocator import allocate
-    from symbiont.interface.cli import EXIT_NO_PLAN, EXIT_OK, _job  # cli imports this module
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.cli import _job  # cli imports this module
 
     job = _job(args)
     resources = read_resources(_resources_file(args, job))
@@ -86,7 +87,7 @@ def run_allocate(args: argparse.Namespace) -> int:
     result = PLANNERS[args.planner].plan(job.problem, Limits())
     if not result.solved:
         print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
-        return EXIT_NO_PLAN
+        return ExitCode.NO_PLAN
     tree = build_task_tree(job.name, result.steps, job.groupings)
     allocation = allocate(tree, resources, args.policy, overrides)
     if args.format == "json":
@@ -94,7 +95,7 @@ def run_allocate(args: argparse.Namespace) -> int:
     else:
         width = shutil.get_terminal_size().columns if sys.stdout.isatty() else None
         sys.stdout.write(allocation_text(allocation, tree, width))
-    return EXIT_OK
+    return ExitCode.OK
 
 
 def _resources_file(args: argparse.Namespace, job: Job) -> Path:

@@ -4,7 +4,9 @@
     symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
     symbiont check JOB [--coverage rows|summary|none] [--planner NAME]
 
-Exit status: 0 success, 1 no plan found, 2 bad input (one ``FILE:LINE:COL: ...`` line).
+Exit status: ``symbiont.exitcodes.ExitCode`` (docs/exit-codes.md): 0 success, 1 no plan found
+or a run aborted, 2 bad input (one ``FILE:LINE:COL: ...`` line), 3 the environment failed,
+130/143 interrupted.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
+from symbiont.exitcodes import ExitCode
 from symbiont.interface import render
 from symbiont.interface.allocate_command import add_allocate_command, run_allocate
 from symbiont.interface.pddl_commands import PDDL_COMMANDS, add_pddl_commands
@@ -33,13 +36,14 @@ from symbiont.planning.problem import Limits
 from symbiont.planning.task_tree import build_task_tree
 from symbiont.planning.validate import validate_plan
 
-EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = ExitCode.OK, ExitCode.NO_PLAN, ExitCode.BAD_INPUT
+"""Old names of three ``ExitCode`` members (use ``symbiont.exitcodes`` in new code)."""
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         self.print_usage(sys.stderr)
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+        self.exit(ExitCode.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
 def _add_job_arguments(p: argparse.ArgumentParser) -> None:
@@ -159,7 +163,7 @@ def _plan(args: argparse.Namespace) -> int:
     result = PLANNERS[args.planner].plan(job.problem, limits)
     if not result.solved:
         print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
-        return EXIT_NO_PLAN
+        return ExitCode.NO_PLAN
     emt = build_emt(result.steps)
     tree = build_task_tree(job.name, result.steps, job.groupings)
     if args.format == "json":
@@ -172,7 +176,7 @@ def _plan(args: argparse.Namespace) -> int:
             parts.append(render.tree_text(tree))
         text = "\n".join(parts)
     _write(text, args.output)
-    return EXIT_OK
+    return ExitCode.OK
 
 
 def _read_plan(path: Path) -> tuple[Condition, ...]:
@@ -195,9 +199,9 @@ def _validate(args: argparse.Namespace) -> int:
     result = validate_plan(job.problem, _read_plan(args.plan_file))
     if result.ok:
         print(f"ok: {len(result.steps)} actions reach {job.problem.goal}")
-        return EXIT_OK
+        return ExitCode.OK
     print(result.reason)
-    return EXIT_NO_PLAN
+    return ExitCode.NO_PLAN
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -213,7 +217,7 @@ def _check(args: argparse.Namespace) -> int:
     )
     if args.coverage != "none":
         _print_coverage(job, args.planner, per_row=args.coverage == "rows")
-    return EXIT_OK
+    return ExitCode.OK
 
 
 def _print_coverage(job: Job, planner: str, per_row: bool) -> None:
@@ -253,10 +257,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _check(args)
     except SymbiontError as e:
         print(e, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as e:
+        return ExitCode.BAD_INPUT
+    except OSError as e:  # an output that cannot be written, a full disk: not the input's fault
         print(f"{e.filename or 'symbiont'}:1:1: {e.strerror}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return ExitCode.ENVIRONMENT
+    except ModuleNotFoundError as e:
+        print(f"symbiont: the module {e.name} is not installed", file=sys.stderr)
+        return ExitCode.ENVIRONMENT
+    except KeyboardInterrupt:
+        print("symbiont: interrupted", file=sys.stderr)
+        return ExitCode.SIGINT
 
 
 if __name__ == "__main__":

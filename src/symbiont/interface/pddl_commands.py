@@ -34,7 +34,8 @@ def add_pddl_commands(subparsers: argparse._SubParsersAction[Parser]) -> None:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from symbiont.interface.cli import EXIT_OK, _job
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.cli import _job
     from symbiont.pddl.export import export_pddl  # the pddl package loads only when needed
     from symbiont.pddl.files import write_pddl
 
@@ -46,11 +47,11 @@ def _export(args: argparse.Namespace) -> int:
         f"{domain}, {problem}, {names}: {len(n.actions)} ground actions,"
         f" {len(n.predicates)} predicates, {len(n.objects)} objects"
     )
-    return EXIT_OK
+    return ExitCode.OK
 
 
 def _import(args: argparse.Namespace) -> int:
-    from symbiont.interface.cli import EXIT_OK
+    from symbiont.exitcodes import ExitCode
     from symbiont.pddl.files import write_job
     from symbiont.pddl.importer import read_pddl
 
@@ -60,7 +61,7 @@ def _import(args: argparse.Namespace) -> int:
         f"{folder / 'job.toml'}: {len(job.rules)} operator rules, {len(job.state)} state"
         f" conditions, goal {job.goal}"
     )
-    return EXIT_OK
+    return ExitCode.OK
 
 
 PDDL_COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {

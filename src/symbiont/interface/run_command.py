@@ -76,7 +76,8 @@ def run_run(args: argparse.Namespace) -> int:
     from symbiont.errors import JobFileError
     from symbiont.execution.modules import approve_all
     from symbiont.execution.run import run_job
-    from symbiont.interface.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, _job
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.cli import _job
 
     job = _job(args)
     path = args.resources or job.inputs.resources
@@ -92,7 +93,7 @@ def run_run(args: argparse.Namespace) -> int:
             " terminal to be asked",
             file=sys.stderr,
         )
-        return EXIT_BAD_INPUT
+        return ExitCode.BAD_INPUT
     clock = RealClock(args.realtime) if args.realtime else VirtualClock()
     monitoring, learner, learned_path = _monitoring(args, job, resources)
     if learner is not None:
@@ -113,6 +114,8 @@ def run_run(args: argparse.Namespace) -> int:
             watch=progress.watch,
             monitoring=monitoring,
             decider=decider,
+            options=_options(args),
+            files=_files(args, path),
         )
     _print_summary(console, summary)
     if learner is not None and learned_path is not None:
@@ -128,7 +131,20 @@ def run_run(args: argparse.Namespace) -> int:
     if args.report:
         args.report.write_text(json.dumps(report_json(summary), indent=1) + "\n")
         console.print(f"report: {args.report}")
-    return EXIT_OK if summary.completed else EXIT_NO_PLAN
+    return ExitCode.OK if summary.completed else ExitCode.ABORTED
+
+
+def _options(args: argparse.Namespace) -> dict[str, object]:
+    """The flags of this run, for its header (``RunStarted.options``)."""
+    return {k: v for k, v in sorted(vars(args).items()) if k != "command"}
+
+
+def _files(args: argparse.Namespace, resources: Path) -> list[tuple[str, Path]]:
+    """The files read beside the job's own, for the header (``RunStarted.files``)."""
+    files = [("resources", resources)]
+    if args.scenario is not None:
+        files.append(("scenario", args.scenario))
+    return files
 
 
 def _monitoring(args: argparse.Namespace, job: Any, resources: Any) -> tuple[Any, Any, Any]:
