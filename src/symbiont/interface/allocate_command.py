@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
 from symbiont.allocation.resources import Resources, read_resources
 from symbiont.errors import AllocationError, JobFileError
+from symbiont.interface.job_args import add_job_arguments, job_from_args
 from symbiont.job import Job
 from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits
@@ -36,12 +37,10 @@ Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
 
 def add_allocate_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
-    from symbiont.interface.cli import _add_job_arguments  # cli imports this module
-
     p = subparsers.add_parser(
         "allocate", help="plan a job and allocate its subtasks to the human and the robot"
     )
-    _add_job_arguments(p)
+    add_job_arguments(p)
     p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
     p.add_argument(
         "--policy",
@@ -71,9 +70,8 @@ def _override(text: str) -> tuple[int, str]:
 def run_allocate(args: argparse.Namespace) -> int:
     from symbiont.allocation.allocator import allocate
     from symbiont.exitcodes import ExitCode
-    from symbiont.interface.cli import _job  # cli imports this module
 
-    job = _job(args)
+    job = job_from_args(args)
     resources = read_resources(_resources_file(args, job))
     overrides: dict[int, str] = {}
     for sid, resource in args.override:

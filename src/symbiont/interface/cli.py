@@ -23,9 +23,10 @@ from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
 from symbiont.exitcodes import ExitCode
 from symbiont.interface import render
 from symbiont.interface.allocate_command import add_allocate_command, run_allocate
+from symbiont.interface.job_args import add_job_arguments, job_from_args
 from symbiont.interface.pddl_commands import PDDL_COMMANDS, add_pddl_commands
 from symbiont.interface.run_command import add_run_command, run_run
-from symbiont.job import Job, JobInputs, load_job, override, read_job_file
+from symbiont.job import Job
 from symbiont.language.lexer import Source
 from symbiont.language.lint import lint_rules
 from symbiont.language.parser import parse_plan
@@ -46,22 +47,12 @@ class _Parser(argparse.ArgumentParser):
         self.exit(ExitCode.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _add_job_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("job", nargs="?", type=Path, help="job folder (or its job.toml)")
-    p.add_argument("--rules", type=Path, help="action operator rules (2.2.1)")
-    p.add_argument("--state", type=Path, help="environmental state (2.2.3)")
-    p.add_argument("--goal", help="goal condition, e.g. 'Assembled(Benchmark)' (2.2.2)")
-    p.add_argument("--goal-file", type=Path, help="file holding the goal condition")
-    p.add_argument("--types", type=Path, help="object types, one 'OBJECT TYPE' per line (2.2.4)")
-    p.add_argument("--difficulties", type=Path, help="difficult condition names (2.2.5)")
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="symbiont", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
-    _add_job_arguments(plan)
+    add_job_arguments(plan)
     plan.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
     plan.add_argument("--format", choices=("text", "json"), default="text")
     plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
@@ -77,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate = sub.add_parser(
         "validate", help="replay a plan against the rules from the job's state: ok, or why not"
     )
-    _add_job_arguments(validate)
+    add_job_arguments(validate)
     validate.add_argument(
         "plan_file",
         type=Path,
@@ -89,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
         "check",
         help="load a job's inputs, warn about suspicious rules, say what the sensors can monitor",
     )
-    _add_job_arguments(check)
+    add_job_arguments(check)
     check.add_argument(
         "--coverage",
         choices=("rows", "summary", "none"),
@@ -106,20 +97,6 @@ def build_parser() -> argparse.ArgumentParser:
     add_pddl_commands(sub)
     add_run_command(sub)
     return parser
-
-
-def _job(args: argparse.Namespace) -> Job:
-    inputs = read_job_file(args.job) if args.job else JobInputs()
-    inputs = override(
-        inputs,
-        rules=args.rules,
-        state=args.state,
-        goal=args.goal,
-        goal_file=args.goal_file,
-        types=args.types,
-        difficulties=args.difficulties,
-    )
-    return load_job(inputs)
 
 
 def _write(text: str, output: Path | None) -> None:
@@ -154,7 +131,7 @@ def _mode_for(output: Path) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    job = _job(args)
+    job = job_from_args(args)
     defaults = Limits()
     limits = Limits(
         max_iterations=args.max_iterations or defaults.max_iterations,
@@ -195,7 +172,7 @@ def _read_plan(path: Path) -> tuple[Condition, ...]:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    job = _job(args)
+    job = job_from_args(args)
     result = validate_plan(job.problem, _read_plan(args.plan_file))
     if result.ok:
         print(f"ok: {len(result.steps)} actions reach {job.problem.goal}")
@@ -205,7 +182,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    job = _job(args)
+    job = job_from_args(args)
     problem = job.problem
     warnings = lint_rules(problem.rules, problem.difficulties)
     for w in warnings:

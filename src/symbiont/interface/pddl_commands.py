@@ -14,17 +14,18 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
+from symbiont.interface.job_args import add_job_arguments, job_from_args
+
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
 
 def add_pddl_commands(subparsers: argparse._SubParsersAction[Parser]) -> None:
     """Add ``export-pddl`` and ``import-pddl`` to the ``symbiont`` subcommands."""
-    from symbiont.interface.cli import _add_job_arguments  # cli imports this module
 
     export = subparsers.add_parser(
         "export-pddl", help="write a job's ground task as PDDL: domain, problem, names.json"
     )
-    _add_job_arguments(export)
+    add_job_arguments(export)
     export.add_argument("outdir", type=Path, help="folder for the PDDL files")
 
     imp = subparsers.add_parser("import-pddl", help="write a PDDL domain and problem as a job")
@@ -35,11 +36,10 @@ def add_pddl_commands(subparsers: argparse._SubParsersAction[Parser]) -> None:
 
 def _export(args: argparse.Namespace) -> int:
     from symbiont.exitcodes import ExitCode
-    from symbiont.interface.cli import _job
     from symbiont.pddl.export import export_pddl  # the pddl package loads only when needed
     from symbiont.pddl.files import write_pddl
 
-    job = _job(args)
+    job = job_from_args(args)
     export = export_pddl(job.problem, job.name)
     domain, problem, names = write_pddl(export, args.outdir)
     n = export.names

@@ -19,29 +19,27 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
+
+from symbiont.interface.job_args import add_job_arguments, job_from_args
 
 if TYPE_CHECKING:
     from rich.console import Console
 
-    from symbiont.bus.messages import ApprovalRequested, Message, Override
     from symbiont.execution.modules import Decider
     from symbiont.execution.run import Monitoring, RunSummary
+    from symbiont.interface.terminal import Progress
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
-Question = TypeVar("Question")
-Answer = TypeVar("Answer")
 
 
 def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
     from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
-    from symbiont.interface.cli import _add_job_arguments  # cli imports this module
     from symbiont.planners import PLANNERS
 
     p = subparsers.add_parser("run", help="execute a job in the simulated cell")
-    _add_job_arguments(p)
+    add_job_arguments(p)
     p.add_argument("--approve", action="store_true", help="approve the allocation as proposed")
     p.add_argument("--policy", choices=list(POLICIES), default=DEFAULT_POLICY)
     p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
@@ -77,9 +75,9 @@ def run_run(args: argparse.Namespace) -> int:
     from symbiont.execution.modules import approve_all
     from symbiont.execution.run import run_job
     from symbiont.exitcodes import ExitCode
-    from symbiont.interface.cli import _job
+    from symbiont.interface.terminal import Progress, terminal_approver
 
-    job = _job(args)
+    job = job_from_args(args)
     path = args.resources or job.inputs.resources
     if path is None:
         raise JobFileError(
@@ -98,8 +96,8 @@ def run_run(args: argparse.Namespace) -> int:
     monitoring, learner, learned_path = _monitoring(args, job, resources)
     if learner is not None:
         resources = learner.resources()
-    progress = _Progress(console, bool(args.realtime))
-    approver = approve_all if args.approve else progress.paused(_ask(console))
+    progress = Progress(console, bool(args.realtime))
+    approver = approve_all if args.approve else progress.paused(terminal_approver(console))
     decider = _decider(args, monitoring, console, progress)
     with progress:
         summary = run_job(
@@ -174,7 +172,7 @@ def _monitoring(args: argparse.Namespace, job: Any, resources: Any) -> tuple[Any
 
 
 def _decider(
-    args: argparse.Namespace, monitoring: Monitoring | None, console: Console, progress: _Progress
+    args: argparse.Namespace, monitoring: Monitoring | None, console: Console, progress: Progress
 ) -> Decider | None:
     """The human in the terminal (``--decide ask``), or None: the scenario's answers (3.2.1)."""
     if monitoring is None:
@@ -203,104 +201,6 @@ def _print_learning(console: Console, learner: Any, path: Path) -> None:
         )
     if len(changes) > 12:
         console.print(f"  ... and {len(changes) - 12} more")
-
-
-class _Progress:
-    """The live view: the current subtask, who does it, elapsed against expected, a bar."""
-
-    def __init__(self, console: Console, live: bool) -> None:
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
-
-        self.progress = Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[who]}"),
-            console=console,
-            disable=not console.is_terminal,
-            transient=not live,
-        )
-        self.task = self.progress.add_task("planning", total=None, who="")
-        self.expected = 0.0
-
-    def __enter__(self) -> _Progress:
-        self.progress.__enter__()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.__exit__(None, None, None)
-
-    def paused(self, human: Callable[[Question], Answer]) -> Callable[[Question], Answer]:
-        """``human`` with the live view stopped while they answer (it draws over prompts)."""
-
-        def ask(request: Question) -> Answer:
-            if not self.progress.live.is_started:
-                return human(request)
-            self.progress.stop()
-            try:
-                return human(request)
-            finally:
-                self.progress.start()
-
-        return ask
-
-    def watch(self, m: Message) -> None:
-        from symbiont.bus.messages import Dispatch, PlanReady, SubtaskCompleted
-
-        if isinstance(m, PlanReady):
-            self.progress.update(self.task, total=len(m.task_tree.subtasks), description="run")
-        elif isinstance(m, Dispatch):
-            self.expected = m.expected_s
-            name = " + ".join(m.elements)
-            self.progress.update(
-                self.task,
-                description=f"{m.subtask_id}. {name[:60]}",
-                who=f"{m.resource}, expected {m.expected_s:.1f} s",
-            )
-        elif isinstance(m, SubtaskCompleted):
-            self.progress.update(
-                self.task,
-                advance=1,
-                who=f"{m.resource}, took {m.actual_s:.1f} s of {self.expected:.1f} s expected",
-            )
-
-
-def _ask(console: Console) -> Any:
-    """The Presenter/Interpreter in the terminal: show the allocation, ask for approval."""
-
-    def approver(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:
-        from rich.table import Table
-
-        from symbiont.bus.messages import Override
-
-        table = Table(title="Proposed allocation", title_justify="left")
-        for col in ("id", "resource", "expected s", "alternative", "why"):
-            table.add_column(col)
-        for a in request.assignments:
-            alt = f"{a.alternative} {a.alternative_s:.1f}" if a.alternative else ""
-            table.add_row(str(a.subtask_id), a.resource, f"{a.expected_s:.1f}", alt, a.reason)
-        console.print(table)
-        console.print(f"expected makespan {request.expected_makespan_s:.1f} s")
-        while True:
-            answer = console.input(
-                "Approve? [bold]y[/] yes, [bold]n[/] no,"
-                " or overrides like [bold]3=robot 7=human[/]: "
-            ).strip()
-            if answer.lower() in ("", "y", "yes"):
-                return True, ()
-            if answer.lower() in ("n", "no"):
-                return False, ()
-            try:
-                overrides = tuple(
-                    Override(subtask_id=int(i), resource=r)
-                    for i, r in (part.split("=", 1) for part in answer.split())
-                )
-            except ValueError:
-                console.print("expected y, n or ID=RESOURCE pairs")
-                continue
-            return True, overrides
-
-    return approver
 
 
 def _print_summary(console: Console, s: RunSummary) -> None:

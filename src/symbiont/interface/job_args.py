@@ -1,0 +1,47 @@
+"""What every job command shares: the job arguments and the job they name.
+
+    JOB                          a job folder, or its job.toml
+    --rules --state --goal --goal-file --types --difficulties
+                                 each overrides the job folder's input of that name (2.2)
+
+The command modules (``plan``, ``check``, ``allocate``, ``run``, the PDDL commands) and the
+human interfaces (the terminal, the web page) take these from here; none of them imports
+``cli``, which only puts the commands together.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from symbiont.job import Job
+
+
+def add_job_arguments(p: argparse.ArgumentParser) -> None:
+    """The job folder and the flags that override its inputs (2.2.1-2.2.5)."""
+    p.add_argument("job", nargs="?", type=Path, help="job folder (or its job.toml)")
+    p.add_argument("--rules", type=Path, help="action operator rules (2.2.1)")
+    p.add_argument("--state", type=Path, help="environmental state (2.2.3)")
+    p.add_argument("--goal", help="goal condition, e.g. 'Assembled(Benchmark)' (2.2.2)")
+    p.add_argument("--goal-file", type=Path, help="file holding the goal condition")
+    p.add_argument("--types", type=Path, help="object types, one 'OBJECT TYPE' per line (2.2.4)")
+    p.add_argument("--difficulties", type=Path, help="difficult condition names (2.2.5)")
+
+
+def job_from_args(args: argparse.Namespace) -> Job:
+    """The job the arguments name: the folder's inputs with the flags' overrides, loaded."""
+    from symbiont.job import JobInputs, load_job, override, read_job_file
+
+    inputs = read_job_file(args.job) if args.job else JobInputs()
+    inputs = override(
+        inputs,
+        rules=args.rules,
+        state=args.state,
+        goal=args.goal,
+        goal_file=args.goal_file,
+        types=args.types,
+        difficulties=args.difficulties,
+    )
+    return load_job(inputs)
