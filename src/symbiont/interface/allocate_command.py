@@ -12,34 +12,35 @@ error, or the allocation's constraints in conflict).
 from __future__ import annotations
 
 import argparse
-import io
-import json
-import shutil
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
-from symbiont.allocation.resources import Resources, read_resources
-from symbiont.errors import AllocationError, JobFileError
 from symbiont.interface.job_args import add_job_arguments, job_from_args
-from symbiont.job import Job
 from symbiont.planners import PLANNERS
-from symbiont.planning.problem import Limits
-from symbiont.planning.task_tree import TaskTree, build_task_tree
 
 if TYPE_CHECKING:
     from rich.console import OverflowMethod
 
     from symbiont.allocation.allocator import Allocation
+    from symbiont.allocation.resources import Resources
+    from symbiont.job import Job
+    from symbiont.planning.task_tree import TaskTree
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
 
-def add_allocate_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
+def add_allocate_command(
+    subparsers: argparse._SubParsersAction[Parser], arguments: bool = True
+) -> None:
+    """Add ``allocate``; its arguments (which need the allocation policies) only if asked."""
     p = subparsers.add_parser(
         "allocate", help="plan a job and allocate its subtasks to the human and the robot"
     )
+    if not arguments:
+        return
+    from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
+
     add_job_arguments(p)
     p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
     p.add_argument(
@@ -68,8 +69,15 @@ def _override(text: str) -> tuple[int, str]:
 
 
 def run_allocate(args: argparse.Namespace) -> int:
+    import json
+    import shutil
+
     from symbiont.allocation.allocator import allocate
+    from symbiont.allocation.resources import read_resources
+    from symbiont.errors import AllocationError
     from symbiont.exitcodes import ExitCode
+    from symbiont.planning.problem import Limits
+    from symbiont.planning.task_tree import build_task_tree
 
     job = job_from_args(args)
     resources = read_resources(_resources_file(args, job))
@@ -97,6 +105,8 @@ def run_allocate(args: argparse.Namespace) -> int:
 
 
 def _resources_file(args: argparse.Namespace, job: Job) -> Path:
+    from symbiont.errors import JobFileError
+
     if args.resources is not None:
         return Path(args.resources)
     if job.inputs.resources is not None:
@@ -145,6 +155,8 @@ def allocation_json(allocation: Allocation, tree: TaskTree, resources: Resources
 def allocation_text(allocation: Allocation, tree: TaskTree, width: int | None = None) -> str:
     """The allocation table and its summary; ``width`` folds long cells (a terminal's width),
     ``None`` keeps one line per subtask, for pipes and files."""
+    import io
+
     from rich import box  # rich loads only for what it draws
     from rich.console import Console
     from rich.table import Table

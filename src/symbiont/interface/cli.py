@@ -12,30 +12,24 @@ or a run aborted, 2 bad input (one ``FILE:LINE:COL: ...`` line), 3 the environme
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from symbiont.errors import ConditionSyntaxError, JobFileError, SymbiontError
+from symbiont.errors import SymbiontError
 from symbiont.exitcodes import ExitCode
-from symbiont.interface import render
-from symbiont.interface.allocate_command import add_allocate_command, run_allocate
 from symbiont.interface.job_args import add_job_arguments, job_from_args
-from symbiont.interface.pddl_commands import PDDL_COMMANDS, add_pddl_commands
-from symbiont.interface.run_command import add_run_command, run_run
-from symbiont.job import Job
-from symbiont.language.lexer import Source
-from symbiont.language.lint import lint_rules
-from symbiont.language.parser import parse_plan
-from symbiont.language.terms import Condition
 from symbiont.planners import PLANNERS
-from symbiont.planning.emt import build_emt
-from symbiont.planning.problem import Limits
-from symbiont.planning.task_tree import build_task_tree
-from symbiont.planning.validate import validate_plan
+
+if TYPE_CHECKING:
+    from symbiont.job import Job
+    from symbiont.language.terms import Condition
+
+# Start-up: this module imports only argparse and the names of the planners; each command
+# imports what it uses when it runs (``benchmarks/startup.py``), and ``build_parser`` adds the
+# arguments of the one command being run.
 
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = ExitCode.OK, ExitCode.NO_PLAN, ExitCode.BAD_INPUT
 """Old names of three ``ExitCode`` members (use ``symbiont.exitcodes`` in new code)."""
@@ -47,55 +41,90 @@ class _Parser(argparse.ArgumentParser):
         self.exit(ExitCode.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+COMMANDS = ("plan", "validate", "check", "allocate", "export-pddl", "import-pddl", "run")
+"""The subcommands ``build_parser`` can build alone (a command not listed here still works:
+it is then built with all the others)."""
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``symbiont`` parser, every command with its arguments.
+
+    With ``command``, the parser needed to parse that command line, built faster (argparse
+    parsers are slow to make, and some arguments need modules imported): for one of
+    ``COMMANDS`` that command alone; for anything else (``""`` for ``symbiont --help``) every
+    command with its help line but no arguments, which is all the listing and the error for an
+    unknown command need."""
+    from symbiont.interface.allocate_command import add_allocate_command
+    from symbiont.interface.pddl_commands import add_export_command, add_import_command
+    from symbiont.interface.run_command import add_run_command
+
+    def wanted(name: str) -> bool:
+        return command is None or command not in COMMANDS or command == name
+
+    def arguments(name: str) -> bool:
+        return command is None or command == name
+
     parser = _Parser(prog="symbiont", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
-    add_job_arguments(plan)
-    plan.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
-    plan.add_argument("--format", choices=("text", "json"), default="text")
-    plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
-    plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
-    plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
-    plan.add_argument(
-        "--time-limit", type=float, metavar="SECONDS", help="stop planning after this long"
-    )
-    plan.add_argument(
-        "--max-iterations", type=int, metavar="N", help="goal-stack cycles or search expansions"
-    )
+    if wanted("plan"):
+        plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
+    if arguments("plan"):
+        add_job_arguments(plan)
+        plan.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
+        plan.add_argument("--format", choices=("text", "json"), default="text")
+        plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
+        plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
+        plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
+        plan.add_argument(
+            "--time-limit", type=float, metavar="SECONDS", help="stop planning after this long"
+        )
+        plan.add_argument(
+            "--max-iterations", type=int, metavar="N", help="goal-stack cycles or search expansions"
+        )
 
-    validate = sub.add_parser(
-        "validate", help="replay a plan against the rules from the job's state: ok, or why not"
-    )
-    add_job_arguments(validate)
-    validate.add_argument(
-        "plan_file",
-        type=Path,
-        metavar="PLANFILE",
-        help="one action per line (symbiont plan's text or JSON output also reads)",
-    )
+    if wanted("validate"):
+        validate = sub.add_parser(
+            "validate", help="replay a plan against the rules from the job's state: ok, or why not"
+        )
+    if arguments("validate"):
+        add_job_arguments(validate)
+        validate.add_argument(
+            "plan_file",
+            type=Path,
+            metavar="PLANFILE",
+            help="one action per line (symbiont plan's text or JSON output also reads)",
+        )
 
-    check = sub.add_parser(
-        "check",
-        help="load a job's inputs, warn about suspicious rules, say what the sensors can monitor",
-    )
-    add_job_arguments(check)
-    check.add_argument(
-        "--coverage",
-        choices=("rows", "summary", "none"),
-        default="summary",
-        help="monitoring coverage of the plan's EMT (3.2.1): per row, per condition type, or not",
-    )
-    check.add_argument(
-        "--planner",
-        choices=sorted(PLANNERS),
-        default="goalstack",
-        help="the planner whose plan's EMT the coverage is of",
-    )
-    add_allocate_command(sub)
-    add_pddl_commands(sub)
-    add_run_command(sub)
+    if wanted("check"):
+        check = sub.add_parser(
+            "check",
+            help="load a job's inputs, warn about suspicious rules, say what the sensors can"
+            " monitor",
+        )
+    if arguments("check"):
+        add_job_arguments(check)
+        check.add_argument(
+            "--coverage",
+            choices=("rows", "summary", "none"),
+            default="summary",
+            help="monitoring coverage of the plan's EMT (3.2.1): per row, per condition type,"
+            " or not",
+        )
+        check.add_argument(
+            "--planner",
+            choices=sorted(PLANNERS),
+            default="goalstack",
+            help="the planner whose plan's EMT the coverage is of",
+        )
+    if wanted("allocate"):
+        add_allocate_command(sub, arguments=arguments("allocate"))
+    if wanted("export-pddl"):
+        add_export_command(sub, arguments=arguments("export-pddl"))
+    if wanted("import-pddl"):
+        add_import_command(sub, arguments=arguments("import-pddl"))
+    if wanted("run"):
+        add_run_command(sub, arguments=arguments("run"))
     return parser
 
 
@@ -104,6 +133,8 @@ def _write(text: str, output: Path | None) -> None:
     if output is None:
         sys.stdout.write(text)
         return
+    import tempfile
+
     try:
         fd, tmp = tempfile.mkstemp(dir=output.parent, prefix=f".{output.name}.")
     except OSError as e:  # name the output, not the temporary file beside it
@@ -131,6 +162,11 @@ def _mode_for(output: Path) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
+    from symbiont.interface import render
+    from symbiont.planning.emt import build_emt
+    from symbiont.planning.problem import Limits
+    from symbiont.planning.task_tree import build_task_tree
+
     job = job_from_args(args)
     defaults = Limits()
     limits = Limits(
@@ -144,6 +180,8 @@ def _plan(args: argparse.Namespace) -> int:
     emt = build_emt(result.steps)
     tree = build_task_tree(job.name, result.steps, job.groupings)
     if args.format == "json":
+        import json
+
         text = json.dumps(render.plan_json(result, emt, tree), indent=1) + "\n"
     else:
         parts = [render.plan_text(result)]
@@ -157,6 +195,12 @@ def _plan(args: argparse.Namespace) -> int:
 
 
 def _read_plan(path: Path) -> tuple[Condition, ...]:
+    import json
+
+    from symbiont.errors import ConditionSyntaxError, JobFileError
+    from symbiont.language.lexer import Source
+    from symbiont.language.parser import parse_plan
+
     source = Source.read(path, ConditionSyntaxError, JobFileError)
     if source.text.lstrip().startswith("{"):
         try:
@@ -172,6 +216,8 @@ def _read_plan(path: Path) -> tuple[Condition, ...]:
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from symbiont.planning.validate import validate_plan
+
     job = job_from_args(args)
     result = validate_plan(job.problem, _read_plan(args.plan_file))
     if result.ok:
@@ -182,6 +228,8 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
+    from symbiont.language.lint import lint_rules
+
     job = job_from_args(args)
     problem = job.problem
     warnings = lint_rules(problem.rules, problem.difficulties)
@@ -200,8 +248,11 @@ def _check(args: argparse.Namespace) -> int:
 def _print_coverage(job: Job, planner: str, per_row: bool) -> None:
     """3.2.1: which conditions of the plan's EMT the job's sensor model can check. This is
     information, not a verdict: only a malformed sensors file (bad input) changes the exit."""
+    from symbiont.interface import render
     from symbiont.monitoring.coverage import monitoring_coverage
     from symbiont.monitoring.sensors import read_sensor_model
+    from symbiont.planning.emt import build_emt
+    from symbiont.planning.problem import Limits
 
     if job.inputs.sensors is None:
         print("no sensor model: nothing is monitored")
@@ -218,17 +269,29 @@ def _print_coverage(job: Job, planner: str, per_row: bool) -> None:
     sys.stdout.write(render.coverage_text(coverage, per_row))
 
 
+def _command_in(argv: Sequence[str]) -> str:
+    """The subcommand named in ``argv`` (its first word not an option), or ``""``."""
+    return next((a for a in argv if not a.startswith("-")), "")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(_command_in(argv)).parse_args(argv)
     try:
         if args.command == "plan":
             return _plan(args)
         if args.command == "validate":
             return _validate(args)
         if args.command == "allocate":
+            from symbiont.interface.allocate_command import run_allocate
+
             return run_allocate(args)
         if args.command == "run":
+            from symbiont.interface.run_command import run_run
+
             return run_run(args)
+        from symbiont.interface.pddl_commands import PDDL_COMMANDS
+
         if args.command in PDDL_COMMANDS:
             return PDDL_COMMANDS[args.command](args)
         return _check(args)

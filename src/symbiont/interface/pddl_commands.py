@@ -19,19 +19,27 @@ from symbiont.interface.job_args import add_job_arguments, job_from_args
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
 
-def add_pddl_commands(subparsers: argparse._SubParsersAction[Parser]) -> None:
-    """Add ``export-pddl`` and ``import-pddl`` to the ``symbiont`` subcommands."""
-
+def add_export_command(
+    subparsers: argparse._SubParsersAction[Parser], arguments: bool = True
+) -> None:
+    """Add ``export-pddl``; its arguments only if asked (``cli.build_parser``)."""
     export = subparsers.add_parser(
         "export-pddl", help="write a job's ground task as PDDL: domain, problem, names.json"
     )
-    add_job_arguments(export)
-    export.add_argument("outdir", type=Path, help="folder for the PDDL files")
+    if arguments:
+        add_job_arguments(export)
+        export.add_argument("outdir", type=Path, help="folder for the PDDL files")
 
+
+def add_import_command(
+    subparsers: argparse._SubParsersAction[Parser], arguments: bool = True
+) -> None:
+    """Add ``import-pddl``; its arguments only if asked (``cli.build_parser``)."""
     imp = subparsers.add_parser("import-pddl", help="write a PDDL domain and problem as a job")
-    imp.add_argument("domain", type=Path, help="PDDL domain file")
-    imp.add_argument("problem", type=Path, help="PDDL problem file")
-    imp.add_argument("outdir", type=Path, help="folder for the job (job.toml, rules.txt, ...)")
+    if arguments:
+        imp.add_argument("domain", type=Path, help="PDDL domain file")
+        imp.add_argument("problem", type=Path, help="PDDL problem file")
+        imp.add_argument("outdir", type=Path, help="folder for the job (job.toml, rules.txt, ...)")
 
 
 def _export(args: argparse.Namespace) -> int:

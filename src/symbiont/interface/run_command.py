@@ -17,7 +17,6 @@ aborted, 2 on bad input.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -34,11 +33,14 @@ if TYPE_CHECKING:
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
 
-def add_run_command(subparsers: argparse._SubParsersAction[Parser]) -> None:
+def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: bool = True) -> None:
+    """Add ``run``; its arguments (which need the allocation policies) only if asked."""
+    p = subparsers.add_parser("run", help="execute a job in the simulated cell")
+    if not arguments:
+        return
     from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
     from symbiont.planners import PLANNERS
 
-    p = subparsers.add_parser("run", help="execute a job in the simulated cell")
     add_job_arguments(p)
     p.add_argument("--approve", action="store_true", help="approve the allocation as proposed")
     p.add_argument("--policy", choices=list(POLICIES), default=DEFAULT_POLICY)
@@ -127,6 +129,8 @@ def run_run(args: argparse.Namespace) -> int:
         draw_gantt(summary, args.gantt)
         console.print(f"Gantt chart: {args.gantt}")
     if args.report:
+        import json
+
         args.report.write_text(json.dumps(report_json(summary), indent=1) + "\n")
         console.print(f"report: {args.report}")
     return ExitCode.OK if summary.completed else ExitCode.ABORTED

@@ -1,0 +1,72 @@
+"""Start-up: ``symbiont`` imports only what the command run needs (``benchmarks/startup.py``
+measures the time; this checks the modules, in a fresh interpreter each)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO
+
+HEAVY = ("symbiont.allocation", "symbiont.search", "symbiont.planning.search", "symbiont.pddl",
+         "symbiont.monitoring", "symbiont.execution", "symbiont.bus", "rich", "matplotlib",
+         "pddl", "lark")  # fmt: skip
+
+
+def _loaded(code: str) -> set[str]:
+    probe = f"{code}\nimport sys\nprint('\\n'.join(sys.modules))"
+    done = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, cwd=REPO
+    )
+    assert done.returncode == 0, done.stderr
+    return set(done.stdout.split())
+
+
+def _heavy(modules: set[str]) -> set[str]:
+    return {m for m in modules if any(m == h or m.startswith(h + ".") for h in HEAVY)}
+
+
+def test_importing_the_cli_imports_no_subsystem() -> None:
+    assert not _heavy(_loaded("import symbiont.interface.cli"))
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", "examples/cranfield"],
+        ["plan", "examples/cranfield", "--emt", "--format", "json"],
+        ["validate", "examples/cranfield", "tests/fixtures/cranfield/expected-plan-assembled.txt"],
+        ["check", "examples/cranfield", "--coverage", "none"],
+    ],
+)
+def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) -> None:
+    code = (
+        "import contextlib, io\nfrom symbiont.interface.cli import main\n"
+        f"with contextlib.redirect_stdout(io.StringIO()):\n    assert main({argv!r}) == 0"
+    )
+    assert not _heavy(_loaded(code))
+
+
+def test_help_loads_no_command_module() -> None:
+    code = (
+        "import contextlib, io\nfrom symbiont.interface.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "    main(['--help'])"
+    )
+    loaded = _loaded(code)
+    assert not _heavy(loaded)
+    assert not {m for m in loaded if m.startswith(("symbiont.planning", "symbiont.language"))}
+
+
+def test_a_command_built_alone_parses_as_in_the_whole_parser() -> None:
+    from symbiont.interface.cli import COMMANDS, build_parser
+
+    whole = build_parser()
+    assert set(COMMANDS) <= set(whole._subparsers._group_actions[0].choices)  # type: ignore[union-attr]
+    for command in COMMANDS:
+        alone = build_parser(command)
+        sub_whole = whole._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
+        sub_alone = alone._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
+        assert sub_alone.format_help() == sub_whole.format_help(), command
