@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import types
 import typing
 from typing import Any
 
+import msgspec
 import pytest
 from bus_examples import EXAMPLES
 from hypothesis import given
@@ -30,6 +30,8 @@ from symbiont.bus.messages import (
     Reply,
     Request,
     SensorReading,
+    SubtaskCompleted,
+    encode,
     from_json,
     to_json,
 )
@@ -64,14 +66,14 @@ def strategy(hint: object) -> st.SearchStrategy[Any]:
         return st.none()
     if typing.get_origin(hint) is tuple:
         return st.lists(strategy(typing.get_args(hint)[0]), max_size=3).map(tuple)
-    assert isinstance(hint, type) and dataclasses.is_dataclass(hint), hint
+    assert isinstance(hint, type) and issubclass(hint, msgspec.Struct), hint
     return record(hint)
 
 
 def record(cls: type) -> st.SearchStrategy[Any]:
     hints = typing.get_type_hints(cls)
     kwargs = {}
-    for f in dataclasses.fields(cls):
+    for f in msgspec.structs.fields(cls):
         if f.name in CONSTRAINED:
             kwargs[f.name] = CONSTRAINED[f.name]
         elif f.name == "correlation_id" and issubclass(cls, Reply):
@@ -96,7 +98,7 @@ def test_the_registry_holds_every_message_type_by_its_name() -> None:
     assert set(MESSAGE_TYPES.values()) == defined_message_types()
     assert all(name == cls.__name__ for name, cls in MESSAGE_TYPES.items())
     assert all(
-        "type" not in {f.name for f in dataclasses.fields(c)} for c in MESSAGE_TYPES.values()
+        "type" not in {f.name for f in msgspec.structs.fields(c)} for c in MESSAGE_TYPES.values()
     )
 
 
@@ -165,27 +167,26 @@ def test_an_int_given_for_seconds_comes_back_equal() -> None:
 
 def test_a_list_where_a_tuple_belongs_is_refused() -> None:
     bad = JobAborted(time_s=0, sender="executive", job="j", reason="r")
-    bad = dataclasses.replace(bad, reason=["not", "a", "str"])  # type: ignore[arg-type]
+    bad = msgspec.structs.replace(bad, reason=["not", "a", "str"])  # type: ignore[arg-type]
     with pytest.raises(BusError, match=r"JobAborted\.reason: expected str, found list"):
         to_json(bad)
     plan = next(m for m in EXAMPLES if isinstance(m, PlanReady))
     with pytest.raises(BusError, match=r"PlanReady\.plan: expected tuple, found list"):
-        to_json(dataclasses.replace(plan, plan=list(plan.plan)))  # type: ignore[arg-type]
+        to_json(msgspec.structs.replace(plan, plan=list(plan.plan)))  # type: ignore[arg-type]
 
 
 def test_a_domain_object_or_a_non_finite_number_is_refused() -> None:
     message = next(m for m in EXAMPLES if isinstance(m, Discrepancy))
-    odd = dataclasses.replace(message, actual=(SensorReading("x", object()),))  # type: ignore[arg-type]
+    odd = msgspec.structs.replace(message, actual=(SensorReading("x", object()),))  # type: ignore[arg-type]
     with pytest.raises(BusError, match=r"Discrepancy\.actual\[0\]\.value: expected"):
         to_json(odd)
-    nan = dataclasses.replace(message, actual=(SensorReading("x", math.nan),))
+    nan = msgspec.structs.replace(message, actual=(SensorReading("x", math.nan),))
     with pytest.raises(BusError, match="no JSON form"):
         to_json(nan)
 
 
 def test_an_unregistered_message_class_is_refused() -> None:
-    @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
-    class Gossip(Message):
+    class Gossip(Message, frozen=True, kw_only=True):
         text: str
 
     with pytest.raises(BusError, match="Gossip is not a registered message type"):
@@ -240,7 +241,7 @@ def test_invariants_are_checked_when_a_message_is_built(build: Any, match: str) 
 
 def test_messages_are_immutable() -> None:
     message = EXAMPLES[0]
-    with pytest.raises(dataclasses.FrozenInstanceError):
+    with pytest.raises(AttributeError, match="immutable"):
         message.time_s = 5.0  # type: ignore[misc]
 
 
@@ -268,9 +269,18 @@ def test_messages_are_immutable() -> None:
         ),
         (
             '{"type":"JobAborted","time_s":NaN,"sender":"x","job":"j","reason":"r"}',
-            "NaN is not a JSON number",
+            "malformed JSON: invalid character",
         ),
-        ('{"type":"JobAborted","type":"JobAborted"}', "duplicate field 'type'"),
+        (
+            '{"type":"PlanReady","time_s":0,"sender":"p","correlation_id":"c","plan":[],'
+            '"emt":[],"task_tree":{"job":"j","subtasks":[{"id":1,"name":7,"elements":[]}]}}',
+            r"PlanReady\.task_tree\.subtasks\[0\]\.name: expected str, found a number",
+        ),
+        (
+            '{"type":"Dispatch","time_s":0,"sender":"e","subtask_id":1,"elements":[],'
+            '"resource":"r","expected_s":-1}',
+            r"Dispatch\.expected_s: expected `float` >= 0",
+        ),
         (
             '{"type":"SubtaskStarted","time_s":0,"sender":"x","subtask_id":true,"resource":"r"}',
             "subtask_id: expected int, found a boolean",
@@ -292,3 +302,28 @@ def test_malformed_json_says_where() -> None:
     with pytest.raises(MessageDecodeError) as caught:
         from_json('{"type": "JobAborted" "time_s": 0}')
     assert caught.value.pos == 22
+    with pytest.raises(MessageDecodeError) as caught:  # a character offset, not a byte's
+        from_json('{"sender": "Jöbé" "time_s": 0}')
+    assert caught.value.pos == 18
+    with pytest.raises(MessageDecodeError, match="ends before") as caught:
+        from_json('{"type":"JobAborted",')
+    assert caught.value.pos == 21
+
+
+def test_a_duplicated_field_keeps_its_last_value() -> None:
+    # msgspec, like JSON.parse, keeps the last of a repeated name (docs/decisions.md)
+    text = '{"type":"JobAborted","time_s":0,"sender":"x","job":"j","reason":"r","reason":"s"}'
+    assert from_json(text) == JobAborted(time_s=0, sender="x", job="j", reason="s")
+
+
+def test_a_field_with_a_default_may_be_missing() -> None:
+    # a log written before a field existed still reads
+    text = '{"type":"SubtaskCompleted","time_s":1,"sender":"r","subtask_id":1,"resource":"r",'
+    assert from_json(text + '"actual_s":2}') == SubtaskCompleted(
+        time_s=1, sender="r", subtask_id=1, resource="r", actual_s=2, outcome="success"
+    )
+
+
+def test_bytes_decode_like_text() -> None:
+    for message in EXAMPLES:
+        assert from_json(encode(message)) == message

@@ -89,7 +89,7 @@ def test_a_malformed_line_is_one_line_error_at_its_place(tmp_path: Path) -> None
         read_events(path)
     text = str(caught.value)
     place = f"{path}:2:{len(good) + 1}"
-    assert text == f"{place}: malformed JSON: Expecting property name enclosed in double quotes"
+    assert text == f"{place}: malformed JSON: trailing comma in object"
     assert "\n" not in text
     assert isinstance(caught.value, InputError) and isinstance(caught.value, BusError)
     assert (caught.value.line, caught.value.col) == (2, len(good) + 1)

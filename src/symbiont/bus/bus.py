@@ -39,10 +39,11 @@ There is no global bus: each run builds its own and passes it to its modules.
 
 from __future__ import annotations
 
-import dataclasses
 from collections import deque
 from collections.abc import Callable
 from typing import Any, Protocol, TypeVar, cast
+
+import msgspec
 
 from symbiont.bus.errors import BusError, NoResponderError
 from symbiont.bus.messages import REPLY_TYPES, Message, Reply, Request
@@ -206,4 +207,4 @@ class InProcessBus:
 
 
 def _with_correlation_id(message: Q, correlation_id: str) -> Q:
-    return cast(Q, dataclasses.replace(message, correlation_id=correlation_id))
+    return cast(Q, msgspec.structs.replace(message, correlation_id=correlation_id))

@@ -3,6 +3,7 @@
     symbiont plan JOB [--emt] [--tree] [--format text|json] [-o FILE]
     symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
     symbiont check JOB [--coverage rows|summary|none] [--planner NAME]
+    symbiont schema [-o FILE]
 
 Exit status: ``symbiont.exitcodes.ExitCode`` (docs/exit-codes.md): 0 success, 1 no plan found
 or a run aborted, 2 bad input (one ``FILE:LINE:COL: ...`` line), 3 the environment failed,
@@ -41,7 +42,16 @@ class _Parser(argparse.ArgumentParser):
         self.exit(ExitCode.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-COMMANDS = ("plan", "validate", "check", "allocate", "export-pddl", "import-pddl", "run")
+COMMANDS = (
+    "plan",
+    "validate",
+    "check",
+    "allocate",
+    "export-pddl",
+    "import-pddl",
+    "run",
+    "schema",
+)
 """The subcommands ``build_parser`` can build alone (a command not listed here still works:
 it is then built with all the others)."""
 
@@ -55,6 +65,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     command with its help line but no arguments, which is all the listing and the error for an
     unknown command need."""
     from symbiont.interface.allocate_command import add_allocate_command
+    from symbiont.interface.bus_commands import add_schema_command
     from symbiont.interface.pddl_commands import add_export_command, add_import_command
     from symbiont.interface.run_command import add_run_command
 
@@ -125,6 +136,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         add_import_command(sub, arguments=arguments("import-pddl"))
     if wanted("run"):
         add_run_command(sub, arguments=arguments("run"))
+    if wanted("schema"):
+        add_schema_command(sub, arguments=arguments("schema"))
     return parser
 
 
@@ -290,6 +303,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from symbiont.interface.run_command import run_run
 
             return run_run(args)
+        if args.command == "schema":
+            from symbiont.interface.bus_commands import run_schema
+
+            return run_schema(args)
         from symbiont.interface.pddl_commands import PDDL_COMMANDS
 
         if args.command in PDDL_COMMANDS:

@@ -1,0 +1,129 @@
+"""The Automated Monitor's messages (Section 3): readings, discrepancies, decisions, revisions."""
+
+from __future__ import annotations
+
+from symbiont.bus.messages.allocation import Assignment
+from symbiont.bus.messages.base import Message, Record, Reply, Request, require
+from symbiont.bus.messages.planning import EmtRowData, TaskTreeData
+
+DECISIONS = ("ignore", "reallocate", "replan")
+"""The human's answers to a suspected problem (3.2.1, 3.2.2)."""
+
+CHECKS = ("precondition", "continuing", "add", "sensor")
+"""When the Monitor found a discrepancy: before, during or after the subtask (3.2.1); or
+``sensor``: a condition failed on readings that no state of the cell explains, and
+``suspects`` are the sensors that disagree (``symbiont.monitoring.diagnosis``)."""
+
+
+class ExpectedReading(Record, frozen=True):
+    """One element v_ij of a set V of valid sensor readings (3.2.1), as written in the job.
+
+    ``expected`` is a value (``1``), a comparison (``>0``), ``-`` (does not matter) or the
+    reading it stands for once the condition's parameters are known (a pose for ``*loc``).
+    """
+
+    sensor: str
+    expected: str
+
+
+Reading = bool | int | float | str | tuple[float, ...]
+"""A sensor reading r_j: binary, scalar, a name, or a pose (x, y, z and three angles)."""
+
+
+class SensorReading(Record, frozen=True):
+    """The actual reading r_j of one sensor of the suite S (3.2.1)."""
+
+    sensor: str
+    value: Reading
+
+
+class Discrepancy(Message, frozen=True, kw_only=True):
+    """Automated Monitor -> human interface (and all): an expected condition does not hold.
+
+    ``check`` says when it was found (``CHECKS``: before the subtask, while it ran, or after
+    it on its ADD LIST); ``expected`` the alternative sets V_i^1, V_i^2, ... of valid readings
+    for ``condition`` and ``actual`` the readings R that matched none of them (3.2.1).
+    ``suspects``: for ``check`` ``sensor``, the sensors set aside as faulty.
+    """
+
+    subtask_id: int
+    resource: str
+    check: str
+    condition: str
+    expected: tuple[tuple[ExpectedReading, ...], ...]
+    actual: tuple[SensorReading, ...]
+    suspects: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        Message.__post_init__(self)
+        require(
+            self.check in CHECKS,
+            f"Discrepancy.check: expected one of {', '.join(CHECKS)}, found {self.check!r}",
+        )
+
+
+class Overrun(Message, frozen=True, kw_only=True):
+    """Automated Monitor -> human interface (and all): a subtask runs past its expected time.
+
+    ``elapsed_s`` exceeded ``expected_s`` (the DTA's figure) beyond the tolerance (3.2.2).
+    """
+
+    subtask_id: int
+    resource: str
+    elapsed_s: float
+    expected_s: float
+
+
+class HumanDecisionRequested(Request, frozen=True, kw_only=True):
+    """Automated Monitor -> human interface: is this a problem, and what to do (3.2.1)?
+
+    ``problem`` describes the discrepancy, overrun or failure in a line; ``condition`` is the
+    condition that failed ("" for an overrun or a failure). Answered by HumanDecision.
+    """
+
+    subtask_id: int
+    resource: str
+    problem: str
+    condition: str = ""
+    options: tuple[str, ...] = DECISIONS
+
+
+class HumanDecision(Reply, frozen=True, kw_only=True):
+    """Human interface -> Automated Monitor: ignore, reallocate or replan (3.2.1).
+
+    ``to_resource`` may name the resource for "reallocate" ("" lets the DTA choose).
+    """
+
+    decision: str
+    to_resource: str = ""
+
+    def __post_init__(self) -> None:
+        Reply.__post_init__(self)
+        require(
+            self.decision in DECISIONS,
+            f"HumanDecision.decision: expected one of {', '.join(DECISIONS)}, "
+            f"found {self.decision!r}",
+        )
+
+
+# Recovery (3.3)
+
+
+class PlanRevised(Message, frozen=True, kw_only=True):
+    """Automated Monitor -> executive: carry on with this remainder of the job (3.3).
+
+    ``kind`` says how it was made: ``reallocate`` (the same subtasks, allocated anew),
+    ``fix`` (a plan fix inserted before the interrupted subtask), ``kernel`` (the existing
+    plan resumed from its latest still-valid point) or ``replan`` (a complete replan from the
+    corrected world model). ``plan``, ``emt`` and ``task_tree`` cover the remainder only, its
+    subtask ids continuing those already used; ``assignments`` is its approved allocation.
+    ``latency_s`` is the wall time from the decision to the revised plan.
+    """
+
+    kind: str
+    plan: tuple[str, ...]
+    emt: tuple[EmtRowData, ...]
+    task_tree: TaskTreeData
+    assignments: tuple[Assignment, ...]
+    reason: str = ""
+    latency_s: float = 0.0
