@@ -8,6 +8,7 @@ A job folder holds ``job.toml``, which names the input files relative to itself:
     goal = "Assembled(Benchmark)"        # 2.2.2: the condition, or goal_file = "goal.txt"
     types = "types.txt"                  # 2.2.4, optional: one 'OBJECT TYPE' per line
     difficulties = "difficulties.txt"    # 2.2.5, optional
+    learned = "learned.toml"             # 3.1, optional: learn capabilities across runs
 
     [[task_tree.groups]]                 # 2.3.8: allocated as one unit
     actions = ["Find", "Move_Arm"]
@@ -55,6 +56,7 @@ _KEYS = {
     "resources",
     "sensors",
     "recovery",
+    "learned",
 }
 
 
@@ -80,6 +82,10 @@ class JobInputs:
     """The problem events P and their plan fixes FX (3.3)."""
     job_file: Path | None = None
     """The ``job.toml`` these inputs were read from (none: flags only)."""
+    learned: Path | None = None
+    """Where the job learns its resources' capabilities (3.1): the learned file's summary,
+    beside its observation log; made by the first run that learns. None: the job does not
+    learn unless a run says ``--learn FILE``."""
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
     goal_verbatim: bool = True
@@ -155,6 +161,7 @@ def read_job_file(path: Path) -> JobInputs:
         sensors=file("sensors"),
         recovery=file("recovery"),
         job_file=path,
+        learned=None if text("learned") is None else path.parent / str(text("learned")),
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
     )

@@ -15,14 +15,14 @@ from hypothesis import strategies as st
 from symbiont.allocation.allocator import Allocation, allocate
 from symbiont.allocation.estimates import actions_of
 from symbiont.allocation.learning import (
-    CapabilityEstimate,
     Change,
     Learner,
     Observation,
     observation_of,
     split_observation,
 )
-from symbiont.allocation.learning_store import load_learned, save_learned
+from symbiont.allocation.learning_store import append_observation, log_path, open_learning
+from symbiont.allocation.posterior import CapabilityPosterior
 from symbiont.allocation.resources import Capability, Resource, Resources, read_resources
 from symbiont.bus.messages import EXECUTIVE, Dispatch, SubtaskCompleted
 from symbiont.errors import CapabilityError
@@ -52,63 +52,69 @@ def observe(
     )
 
 
-# -- the prior and its weight ---------------------------------------------------------------
+# -- the prior and its strength -------------------------------------------------------------
 
 
 def test_before_any_observation_the_resources_are_the_priors() -> None:
     learner = Learner(ONE)
     assert learner.resources() == ONE
     assert learner.changes() == []
-    assert learner.estimates == {}
-    assert learner.estimate("robot", "Insert") == CapabilityEstimate(5.0, 10.0, 2.0, 5.0, 4.5)
-    assert learner.estimate("robot", "Insert").capability() == PRIOR
+    assert learner.posteriors == {}
+    assert learner.posterior("robot", "Insert") == CapabilityPosterior.prior(PRIOR, 10.0)
+    assert learner.posterior("robot", "Insert").capability() == PRIOR
 
 
-def test_one_observation_counts_as_one_against_the_priors_weight() -> None:
-    learner = Learner(ONE, prior_weight=5.0)
+def test_one_observation_is_the_conjugate_update() -> None:
+    learner = Learner(ONE, prior_strength=10.0)
     learner.observe(Observation("robot", ("Insert",), 16.0, 1, True))
-    e = learner.estimate("robot", "Insert")
-    assert (e.n, e.attempts, e.successes) == (6.0, 6.0, 5.5)
-    assert e.mean_s == pytest.approx((5 * 10.0 + 16.0) / 6)  # 11
-    # M2: the prior's 5 · 2² plus Welford's 1 · (16 - 10) · (16 - 11)
-    assert e.spread_s == pytest.approx(math.sqrt((5 * 4.0 + 6.0 * 5.0) / 6))
-    assert e.p_success == pytest.approx(5.5 / 6)
+    e = learner.posterior("robot", "Insert")
+    assert (e.observations, e.attempts, e.successes) == (1, 1.0, 1.0)
+    assert e.mean_s == pytest.approx((10 * 10.0 + 16.0) / 11)
+    assert e.p_success == pytest.approx(10.0 / 11)  # Beta(9 + 1, 1)
+    # beta: the prior's 2² · (5 - 1), plus kappa·(16 - 10)² / (2·11)
+    assert e.spread_s == pytest.approx(math.sqrt((16.0 + 10 * 36 / 22) / 4.5))
 
 
 def test_retries_count_as_attempts_and_failures() -> None:
-    learner = Learner(ONE, prior_weight=5.0)
+    learner = Learner(ONE, prior_strength=10.0)
     learner.observe(Observation("robot", ("Insert",), 36.0, 3, True))  # 12 s per attempt
-    e = learner.estimate("robot", "Insert")
-    assert (e.n, e.attempts, e.successes) == (6.0, 8.0, 5.5)
-    assert e.mean_s == pytest.approx((5 * 10.0 + 3 * 12.0) / 8)
+    e = learner.posterior("robot", "Insert")
+    assert (e.observations, e.attempts, e.successes) == (1, 3.0, 1.0)
+    assert e.mean_s == pytest.approx((10 * 10.0 + 3 * 12.0) / 13)
+    assert (e.success.alpha, e.success.beta) == pytest.approx((10.0, 3.0))
     learner.observe(Observation("robot", ("Insert",), 20.0, 2, False))  # gave up
-    e = learner.estimate("robot", "Insert")
-    assert (e.n, e.attempts, e.successes) == (7.0, 10.0, 5.5)
+    e = learner.posterior("robot", "Insert")
+    assert (e.observations, e.attempts, e.successes) == (2, 5.0, 1.0)
 
 
 def test_a_few_runs_move_the_figures_but_do_not_overturn_them() -> None:
     # Three observations of an Insert that takes 3x as long and needs 3 attempts a time.
     moved = []
-    for weight in (1.0, 5.0, 20.0):
-        learner = Learner(ONE, prior_weight=weight)
+    for strength in (3.0, 10.0, 40.0):
+        learner = Learner(ONE, prior_strength=strength)
         for _ in range(3):
             learner.observe(Observation("robot", ("Insert",), 90.0, 3, True))
         c = learner.resources().get("robot").capability("Insert")  # type: ignore[union-attr]
         assert PRIOR.mean_s < c.mean_s < 30.0 and 1 / 3 < c.p_success < PRIOR.p_success
         moved.append(c.mean_s)
-    assert moved[0] > moved[1] > moved[2]  # the heavier the prior, the less it moves
-    five = Learner(ONE)
-    for _ in range(3):
-        five.observe(Observation("robot", ("Insert",), 90.0, 3, True))
-    c = five.estimate("robot", "Insert")
-    assert c.mean_s == pytest.approx((5 * 10.0 + 9 * 30.0) / 14)  # 22.9 s: not yet 30
-    assert c.p_success == pytest.approx((4.5 + 3) / 14)  # 0.54: not yet 1/3
+    assert moved[0] > moved[1] > moved[2]  # the stronger the prior, the less it moves
 
 
-@pytest.mark.parametrize("weight", [0.0, -1.0, math.inf, math.nan])
-def test_the_prior_weight_is_a_positive_count(weight: float) -> None:
-    with pytest.raises(CapabilityError, match="prior_weight must be a positive count"):
-        Learner(ONE, prior_weight=weight)
+@pytest.mark.parametrize("strength", [0.0, 2.0, -1.0, math.inf, math.nan])
+def test_the_prior_strength_is_a_number_of_attempts_above_two(strength: float) -> None:
+    with pytest.raises(CapabilityError, match="prior_strength must be a number of attempts"):
+        Learner(ONE, prior_strength=strength)
+
+
+def test_an_observation_with_a_run_id_counts_once() -> None:
+    learner = Learner(ONE)
+    o = Observation("robot", ("Insert",), 16.0, 1, True, run="r1", message=40)
+    assert learner.observe(o) and not learner.observe(o)
+    assert learner.posterior("robot", "Insert").observations == 1
+    assert learner.observe(Observation("robot", ("Insert",), 16.0, 1, True, "r1", 41))
+    anonymous = Observation("robot", ("Insert",), 16.0, 1, True)
+    assert learner.observe(anonymous) and learner.observe(anonymous)  # no id: cannot tell
+    assert learner.posterior("robot", "Insert").observations == 4
 
 
 # -- toward the truth -------------------------------------------------------------------------
@@ -123,23 +129,25 @@ factors = st.floats(1.2, 5.0)
     prior_p=st.floats(0.6, 1.0),
     slower=factors,
     tries=st.integers(1, 5),
-    weight=st.floats(0.5, 20.0),
+    strength=st.floats(2.5, 40.0),
 )
 def test_expected_observations_move_monotonically_to_the_truth(
-    prior_mean: float, prior_p: float, slower: float, tries: int, weight: float
+    prior_mean: float, prior_p: float, slower: float, tries: int, strength: float
 ) -> None:
     """Observations at their expectation (each attempt the true mean, ``tries`` attempts per
     success, so p = 1/tries) bring the estimates closer at every step, and to the truth."""
-    learner = Learner(resources(resource("robot", {"Insert": cap(prior_mean, prior_p)})), weight)
+    learner = Learner(
+        resources(resource("robot", {"Insert": cap(prior_mean, prior_p)})), strength
+    )
     true_mean, true_p = prior_mean * slower, 1 / tries
     errors = []
     for _ in range(1000):
         learner.observe(Observation("robot", ("Insert",), true_mean * tries, tries, True))
-        e = learner.estimate("robot", "Insert")
+        e = learner.posterior("robot", "Insert")
         errors.append((abs(e.mean_s - true_mean), abs(e.p_success - true_p)))
     for (mean_before, p_before), (mean_after, p_after) in zip(errors, errors[1:], strict=False):
         assert mean_after <= mean_before * (1 + 1e-12) and p_after <= p_before + 1e-12
-    assert errors[-1][0] < 0.02 * true_mean and errors[-1][1] < 0.021
+    assert errors[-1][0] < 0.05 * true_mean and errors[-1][1] < 0.04
 
 
 @settings(max_examples=25, deadline=None)
@@ -160,7 +168,7 @@ def test_drawn_observations_of_a_slower_less_reliable_resource_approach_the_trut
     rng = random.Random(seed)
     for _ in range(4000):
         observe(learner, [truth], rng, ["Insert"])
-    c = learner.estimate("robot", "Insert").capability()
+    c = learner.posterior("robot", "Insert").capability()
     assert c.mean_s == pytest.approx(truth.mean_s, rel=0.03)
     assert c.p_success == pytest.approx(truth.p_success, abs=0.03)
     assert c.spread_s == pytest.approx(truth.spread_s, rel=0.1, abs=0.05 * truth.mean_s)
@@ -177,7 +185,7 @@ def test_the_average_estimate_moves_toward_the_truth_run_after_run() -> None:
         for learner, rng in zip(learners, rngs, strict=True):
             for _ in range(10):
                 observe(learner, [truth], rng, ["Insert"])
-        es = [learner.estimate("robot", "Insert") for learner in learners]
+        es = [learner.posterior("robot", "Insert") for learner in learners]
         mean = sum(e.mean_s for e in es) / len(es)
         p = sum(e.p_success for e in es) / len(es)
         errors.append((abs(mean - truth.mean_s), abs(p - truth.p_success)))
@@ -200,20 +208,21 @@ def test_a_grouped_subtask_splits_its_seconds_by_the_current_means() -> None:
     learner = Learner(HUMAN)
     learner.observe(Observation("human", ("Find", "Move_Arm"), 26.0, 2, True))
     # predicted 4 + 9 = 13 s, seen 26 s: each action's attempt took twice its mean
-    find, move = learner.estimate("human", "Find"), learner.estimate("human", "Move_Arm")
-    assert find.mean_s == pytest.approx((5 * 4.0 + 8.0) / 6)
-    assert move.mean_s == pytest.approx((5 * 9.0 + 18.0) / 6)
-    assert (find.attempts, find.successes) == (6.0, 5 * 0.99 + 1)
+    find, move = learner.posterior("human", "Find"), learner.posterior("human", "Move_Arm")
+    assert find.mean_s == pytest.approx((10 * 4.0 + 8.0) / 11)
+    assert move.mean_s == pytest.approx((10 * 9.0 + 18.0) / 11)
+    assert (find.attempts, find.successes) == (1.0, 1.0)
     # the squared deviation (26 - 13)² goes by variance: 1.5² : 3² of it
     deviation2 = 13.0**2
-    assert find.m2 == pytest.approx(5 * 1.5**2 + 1.5**2 / (1.5**2 + 3.0**2) * deviation2 * 5 / 6)
-    assert move.m2 == pytest.approx(5 * 3.0**2 + 3.0**2 / (1.5**2 + 3.0**2) * deviation2 * 5 / 6)
+    share = 1.5**2 / (1.5**2 + 3.0**2)
+    assert find.duration.beta == pytest.approx(1.5**2 * 4 + 10 * share * deviation2 / 22)
+    assert move.duration.beta == pytest.approx(3.0**2 * 4 + 10 * (1 - share) * deviation2 / 22)
 
 
 def test_a_grouped_subtasks_retries_go_by_the_expected_failures() -> None:
     (est_find, est_move) = (
-        CapabilityEstimate.prior(cap(4.0, 0.99, 1.5), 5.0),
-        CapabilityEstimate.prior(cap(9.0, 0.98, 3.0), 5.0),
+        CapabilityPosterior.prior(cap(4.0, 0.99, 1.5), 10.0),
+        CapabilityPosterior.prior(cap(9.0, 0.98, 3.0), 10.0),
     )
     find, move = split_observation(
         Observation("human", ("Find", "Move_Arm"), 30.0, 3, True), [est_find, est_move]
@@ -232,16 +241,16 @@ def test_a_grouped_subtasks_retries_go_by_the_expected_failures() -> None:
 def test_a_failed_grouped_subtask_had_one_action_never_succeed() -> None:
     shares = split_observation(
         Observation("human", ("Find", "Move_Arm"), 30.0, 4, False),
-        [CapabilityEstimate.prior(cap(4.0, 0.5), 5.0)] * 2,
+        [CapabilityPosterior.prior(cap(4.0, 0.5), 10.0)] * 2,
     )
     assert [s.successes for s in shares] == [0.5, 0.5]  # 1 success of 2 actions, shared
     assert sum(s.attempts for s in shares) == pytest.approx(4.0)
 
 
 estimates = st.builds(
-    CapabilityEstimate.prior,
+    CapabilityPosterior.prior,
     st.builds(cap, st.floats(0.1, 100.0), st.floats(0.05, 1.0), st.floats(0.0, 20.0)),
-    st.floats(0.5, 20.0),
+    st.floats(2.5, 40.0),
 )
 
 
@@ -253,7 +262,7 @@ estimates = st.builds(
     success=st.booleans(),
 )
 def test_a_split_keeps_the_seconds_the_attempts_and_the_successes(
-    current: list[CapabilityEstimate], seconds: float, extra: int, success: bool
+    current: list[CapabilityPosterior], seconds: float, extra: int, success: bool
 ) -> None:
     k = len(current)
     actions = tuple(f"A{i}" for i in range(k))
@@ -273,7 +282,7 @@ def test_grouped_subtasks_learn_the_whole_when_the_parts_scale_alike() -> None:
     for _ in range(3000):
         observe(learner, truth, rng, ["Find", "Move_Arm"])
     for action, true in zip(("Find", "Move_Arm"), truth, strict=True):
-        c = learner.estimate("robot", action).capability()
+        c = learner.posterior("robot", action).capability()
         assert c.mean_s == pytest.approx(true.mean_s, rel=0.03)
         assert c.spread_s == pytest.approx(true.spread_s, rel=0.1)
         assert c.p_success == pytest.approx(true.p_success, abs=0.01)
@@ -301,8 +310,8 @@ def test_the_learned_resources_keep_everything_but_the_capabilities() -> None:
         before.cannot,
         before.must,
     )
-    assert robot.capability("Find").mean_s == pytest.approx((5 * 15.0 + 30.0) / 6)
-    assert robot.capability("Weld").mean_s == pytest.approx((5 * 5.0 + 50.0) / 6)
+    assert robot.capability("Find").mean_s == pytest.approx((10 * 15.0 + 30.0) / 11)
+    assert robot.capability("Weld").mean_s == pytest.approx((10 * 5.0 + 50.0) / 11)
     assert robot.capability("Grasp") == before.default  # never observed
 
 
@@ -318,7 +327,7 @@ def test_changes_say_what_moved_and_how_often_it_was_seen() -> None:
     ]
     (find, move) = changes
     assert find.before == cap(4.0, 0.99, 1.5)
-    assert find.after == learner.estimate("human", "Find").capability()
+    assert find.after == learner.posterior("human", "Find").capability()
     assert move.after.mean_s > move.before.mean_s
     assert isinstance(find, Change)
 
@@ -406,6 +415,8 @@ def run(
                 sum(t.seconds for element in attempts for t in element),
                 sum(len(element) for element in attempts),
                 all(element[-1].success for element in attempts),
+                run=f"run-{seed}",
+                message=subtask.id,
             )
         )
 
@@ -437,13 +448,15 @@ def test_the_next_runs_allocation_gives_up_a_resource_that_turned_out_much_worse
         (prior.resources[0], Resource(robot.name, robot.kind, robot.default, worse)),
         prior.handover_s,
     )
-    saved = tmp_path / "runs" / "Cranfield Benchmark assembly.capabilities.toml"
-    first = load_learned(prior, saved)  # no file yet: no learning
+    resources_file = tmp_path / "resources.toml"
+    resources_file.write_text("the bytes of the prior, hashed")
+    saved = tmp_path / "learned.toml"
+    state = open_learning(saved, prior, resources_file)  # no file yet: nothing learned
+    first = state.learner(prior, record=lambda o: append_observation(log_path(saved), o))
     assert first.resources() == prior
     run(tree, before, truth, first, seed=1)
-    save_learned(first, saved)
 
-    second = load_learned(prior, saved)  # the next run
+    second = open_learning(saved, prior, resources_file).learner(prior)  # the next run
     learned = second.resources()
     assert learned == first.resources()
     insert = learned.get("robot").capability("Insert")  # type: ignore[union-attr]

@@ -1,215 +1,182 @@
-"""Learned capabilities saved with the job's state and loaded by the next run (3.1)."""
+"""The learned capabilities' record (3.1): an append-only observation log, folded on read,
+and the TOML summary derived from it."""
 
 from __future__ import annotations
 
-import random
-import re
+import json
+import tomllib
 from pathlib import Path
 
 import pytest
-from allocation_examples import cap, resource, resources
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
-from symbiont.allocation.learning import CapabilityEstimate, Learner, Observation
-from symbiont.allocation.learning_store import format_learned, load_learned, save_learned
-from symbiont.errors import InputError, LearnedCapabilitiesError
-
-RESOURCES = resources(
-    resource("human", {"Find": cap(4.0, 0.99, 1.5), "Move_Arm": cap(9.0, 0.98, 3.0)}),
-    resource("robot", {"Insert": cap(6.0, 0.7, 2.0)}, default=cap(5.0, 0.9, 1.0)),
-    handover_s=4.0,
+from symbiont.allocation.learning import Observation
+from symbiont.allocation.learning_store import (
+    append_observation,
+    log_path,
+    open_learning,
+    read_log,
+    rewrite_summary,
 )
+from symbiont.allocation.learning_summary import format_summary
+from symbiont.allocation.resources import Resources, read_resources
+from symbiont.errors import LearnedCapabilitiesError
+
+from conftest import EXAMPLES
 
 
-def learner_after(seed: int, count: int = 30, prior_weight: float = 5.0) -> Learner:
-    rng = random.Random(seed)
-    learner = Learner(RESOURCES, prior_weight)
-    choices = [("human", ("Find", "Move_Arm")), ("human", ("Move_Arm",)), ("robot", ("Insert",))]
-    choices.append(("robot", ("Weld-2:x",)))  # not listed (the default), and a quoted key
-    for _ in range(count):
-        name, actions = rng.choice(choices)
-        attempts = len(actions) + rng.choice([0, 0, 0, 1, 2])
-        learner.observe(
-            Observation(name, actions, rng.uniform(0, 60), attempts, rng.random() < 0.9)
-        )
-    return learner
+@pytest.fixture
+def job(tmp_path: Path) -> tuple[Path, Resources]:
+    path = tmp_path / "resources.toml"
+    path.write_bytes((EXAMPLES / "cranfield" / "resources.toml").read_bytes())
+    return path, read_resources(path)
 
 
-def test_a_missing_file_is_no_learning_yet(tmp_path: Path) -> None:
-    learner = load_learned(RESOURCES, tmp_path / "runs" / "job.capabilities.toml")
-    assert learner.estimates == {} and learner.resources() == RESOURCES
-    assert learner.prior_weight == 5.0
-    assert load_learned(RESOURCES, tmp_path / "none.toml", prior_weight=2.0).prior_weight == 2.0
+def obs(run: str, message: int, seconds: float = 7.0, attempts: int = 2) -> Observation:
+    return Observation("robot", ("Insert",), seconds, attempts, True, run, message)
 
 
-@settings(max_examples=50, deadline=None)
-@given(
-    seed=st.integers(0, 2**32),
-    count=st.integers(0, 60),
-    prior_weight=st.floats(0.1, 50.0),
-)
-def test_save_then_load_gives_identical_estimates(
-    tmp_path_factory: pytest.TempPathFactory, seed: int, count: int, prior_weight: float
+def test_the_log_is_started_with_its_prior_and_appended_to(
+    tmp_path: Path, job: tuple[Path, Resources]
 ) -> None:
-    learner = learner_after(seed, count, prior_weight)
-    path = tmp_path_factory.mktemp("runs") / "job.capabilities.toml"
-    save_learned(learner, path)
-    loaded = load_learned(RESOURCES, path)
-    assert dict(loaded.estimates) == dict(learner.estimates)
-    assert list(loaded.estimates) == list(learner.estimates)
-    assert loaded.prior_weight == learner.prior_weight
-    assert loaded.resources() == learner.resources()
-    assert loaded.changes() == []  # the next run starts from what was learned
-    save_learned(loaded.estimates, path)  # estimates alone: no prior_weight written
-    again = load_learned(RESOURCES, path)
-    assert dict(again.estimates) == dict(learner.estimates) and again.prior_weight == 5.0
+    path, resources = job
+    summary = tmp_path / "learned.toml"
+    state = open_learning(summary, resources, path)
+    assert state.log == tmp_path / "learned.observations.jsonl" == log_path(summary)
+    assert state.observations == () and state.since is None
+    assert state.describe().endswith("(no observations yet) over " + f"{path} at prior strength 10")
+    learner = state.learner(resources, record=lambda o: append_observation(state.log, o))
+    learner.observe(obs("r1", 12))
+    learner.observe(obs("r1", 12))  # the same observation again: not recorded again
+    learner.observe(obs("r1", 30, 5.0, 1))
+    records = [json.loads(line) for line in state.log.read_text().splitlines()]
+    assert [r["record"] for r in records] == ["prior", "observation", "observation"]
+    assert records[0]["resources"] == "resources.toml" and len(records[0]["resources_sha256"]) == 64
+    assert records[1] | {"time": ""} == {
+        "record": "observation", "run": "r1", "message": 12, "resource": "robot",
+        "actions": ["Insert"], "seconds": 7.0, "attempts": 2, "success": True, "time": "",
+    }  # fmt: skip
+    again = open_learning(summary, resources, path)
+    assert again.observations == (obs("r1", 12), obs("r1", 30, 5.0, 1)) and again.runs == 1
+    assert again.learner(resources).posteriors == learner.posteriors
 
 
-def test_the_file_format(tmp_path: Path) -> None:
-    learner = Learner(RESOURCES)
-    learner.observe(Observation("robot", ("Insert",), 36.0, 3, True))
-    learner.observe(Observation("human", ("Find",), 5.0, 1, True))
-    learner.observe(Observation("robot", ("Weld:x",), 5.0, 1, True))
-    path = tmp_path / "runs" / "job.capabilities.toml"
-    save_learned(learner, path)
-    text = path.read_text()
-    assert text == format_learned(learner)
-    assert text.startswith("# Capability parameters learned by symbiont from observed runs")
-    body = [line for line in text.splitlines() if line and not line.startswith("#")]
-    assert body == [
-        "prior_weight = 5.0",
-        "[resources.human.actions]",
-        "Find = { n = 6.0, mean_s = 4.166666666666667, spread_s = 1.4191155304938667,"
-        " attempts = 6.0, successes = 5.95 }",
-        "[resources.robot.actions]",
-        "Insert = { n = 6.0, mean_s = 8.25, spread_s = 3.8188130791298667,"
-        " attempts = 8.0, successes = 4.5 }",
-        '"Weld:x" = { n = 6.0, mean_s = 5.0, spread_s = 0.9128709291752769,'
-        " attempts = 6.0, successes = 5.5 }",
-    ]
-    assert [p.name for p in path.parent.iterdir()] == ["job.capabilities.toml"]  # no .partial
+def test_the_fold_is_in_run_and_message_order_and_idempotent(
+    tmp_path: Path, job: tuple[Path, Resources]
+) -> None:
+    path, resources = job
+    summary = tmp_path / "learned.toml"
+    state = open_learning(summary, resources, path)
+    for o in (obs("r2", 5), obs("r1", 9), obs("r1", 3), obs("r2", 5)):  # r2/5 merged twice
+        append_observation(state.log, o)
+    folded = open_learning(summary, resources, path)
+    assert folded.observations == (obs("r1", 3), obs("r1", 9), obs("r2", 5), obs("r2", 5))
+    learner = folded.learner(resources)
+    assert len(learner.observations) == 3 and folded.runs == 2
 
 
-def test_what_was_learned_goes_on_being_learned(tmp_path: Path) -> None:
-    path = tmp_path / "job.capabilities.toml"
-    first = Learner(RESOURCES)
-    first.observe(Observation("robot", ("Insert",), 36.0, 3, True))
-    save_learned(first, path)
-    second = load_learned(RESOURCES, path)
-    second.observe(Observation("robot", ("Insert",), 20.0, 2, True))
-    one_go = Learner(RESOURCES)
-    one_go.observe(Observation("robot", ("Insert",), 36.0, 3, True))
-    one_go.observe(Observation("robot", ("Insert",), 20.0, 2, True))
-    assert second.estimate("robot", "Insert") == one_go.estimate("robot", "Insert")
-    (change,) = second.changes()  # this run's change: from what the first run learned
-    assert change.before == first.estimate("robot", "Insert").capability()
-    assert change.observations == 1
+def test_an_edited_resources_file_is_refused_unless_forced(
+    tmp_path: Path, job: tuple[Path, Resources]
+) -> None:
+    path, resources = job
+    summary = tmp_path / "learned.toml"
+    state = open_learning(summary, resources, path)
+    append_observation(state.log, obs("r1", 3))
+    path.write_text(path.read_text().replace("Insert = { mean_s = 6.0", "Insert = { mean_s = 9.0"))
+    edited = read_resources(path)
+    refused = (
+        r"learned.observations.jsonl:1:1: learned against resources.toml with sha256 \w{12},"
+        " which has changed since"
+    )
+    with pytest.raises(LearnedCapabilitiesError, match=refused):
+        open_learning(summary, edited, path)
+    with pytest.raises(LearnedCapabilitiesError, match="pass --force to fold the 1 observations"):
+        open_learning(summary, edited, path, write=False)
+    forced = open_learning(summary, edited, path, force=True)
+    assert forced.rebased and forced.observations == (obs("r1", 3),)
+    # the observations are folded over the new figures, and the log says so: no refusal now
+    assert forced.learner(edited).posterior("robot", "Insert").mean_s == pytest.approx(
+        (10 * 9.0 + 2 * 3.5) / 12
+    )
+    records = [json.loads(line)["record"] for line in forced.log.read_text().splitlines()]
+    assert records == ["prior", "observation", "prior"]
+    assert not open_learning(summary, edited, path).rebased
 
 
-NUMBERS = "n = 6.0, mean_s = 4.0, spread_s = 1.0, attempts = 6.0"
+def test_a_summary_without_its_log_is_refused(tmp_path: Path, job: tuple[Path, Resources]) -> None:
+    path, resources = job
+    (tmp_path / "learned.toml").write_text("# learned elsewhere\n")
+    with pytest.raises(
+        LearnedCapabilitiesError, match="learned.toml:1:1: expected its observation"
+    ):
+        open_learning(tmp_path / "learned.toml", resources, path)
+
+
+def test_a_torn_last_line_is_ignored_with_a_warning(
+    tmp_path: Path, job: tuple[Path, Resources]
+) -> None:
+    path, resources = job
+    state = open_learning(tmp_path / "learned.toml", resources, path)
+    append_observation(state.log, obs("r1", 3))
+    with state.log.open("a") as f:
+        f.write('{"record": "observation", "run": "r1", "mess')
+    again = open_learning(tmp_path / "learned.toml", resources, path)
+    assert again.observations == (obs("r1", 3),)
+    assert again.warnings == (
+        f"{state.log}:3: ignored a last line without its newline (a write cut off)",
+    )
 
 
 @pytest.mark.parametrize(
-    ("text", "place", "message"),
+    ("line", "message"),
     [
-        ("[resources.robot.actions\n", "1:25", "expected valid TOML: "),
-        ("prior = 5.0\n", "1:1", "expected one of prior_weight, resources, found the key 'prior'"),
-        ("prior_weight = 0\n", "1:16", "expected a positive number for prior_weight, found 0"),
-        ("prior_weight = true\n", "1:16", "expected a positive number for prior_weight"),
-        ("resources = 3\n", "1:13", "expected [resources.NAME.actions] tables, found an integer"),
+        ("{not json}\n", ":2:2: malformed JSON"),
+        ("[1, 2]\n", ":2:1: expected a JSON object"),
         (
-            f"[resources.crane.actions]\nLift = {{ {NUMBERS}, successes = 5.0 }}\n",
-            "1:12",
-            "expected a resource of test (human, robot), found 'crane'"
-            " (delete this file to start learning afresh)",
+            '{"record": "guess"}\n',
+            ":2:1: expected a 'prior' or 'observation' record, found 'guess'",
         ),
+        ('{"record": "observation", "run": "r"}\n', ":2:1: expected 'message', found none"),
         (
-            "[resources.crane]\nactions = {}\n",
-            "1:12",
-            "expected a resource of test (human, robot), found 'crane'",
-        ),
-        ("[resources]\nrobot = 3\n", "2:9", "expected a [resources.robot.actions] table"),
-        ("[resources.robot]\nskills = {}\n", "2:1", "expected one of actions, found the key"),
-        ("[resources.robot]\nactions = 3\n", "2:11", "expected a [resources.robot.actions] table"),
-        ("[resources.robot.actions]\nInsert = 3\n", "2:10", "expected { n = ..., mean_s = ..."),
-        (
-            f"[resources.robot.actions]\nInsert = {{ {NUMBERS} }}\n",
-            "2:10",
-            "expected successes in the learned estimate, found none",
-        ),
-        (
-            f"[resources.robot.actions]\nInsert = {{ {NUMBERS}, successes = 5.0, p = 1 }}\n",
-            "2:84",
-            "expected one of n, mean_s, spread_s, attempts, successes, found the key 'p'",
-        ),
-        (
-            '[resources.robot.actions]\nInsert = { n = 6.0, mean_s = "fast", spread_s = 1.0,'
-            " attempts = 6.0, successes = 5.0 }\n",
-            "2:30",
-            "expected a number for mean_s, found 'fast'",
-        ),
-        (
-            "[resources.robot.actions]\nInsert = { n = 6.0, mean_s = nan, spread_s = 1.0,"
-            " attempts = 6.0, successes = 5.0 }\n",
-            "2:30",
-            "expected a number for mean_s, found nan",
-        ),
-        (
-            "[resources.robot.actions]\nInsert = { n = true, mean_s = 4.0, spread_s = 1.0,"
-            " attempts = 6.0, successes = 5.0 }\n",
-            "2:16",
-            "expected a number for n, found True",
-        ),
-        (
-            "[resources.robot.actions]\nInsert = { n = 0, mean_s = 4.0, spread_s = 1.0,"
-            " attempts = 6.0, successes = 5.0 }\n",
-            "2:16",
-            "expected a positive count for n, found 0",
-        ),
-        (
-            "[resources.robot.actions]\nInsert = { n = 6.0, mean_s = 4.0, spread_s = -1.0,"
-            " attempts = 6.0, successes = 5.0 }\n",
-            "2:46",
-            "expected a non-negative number of seconds for spread_s, found -1.0",
-        ),
-        (
-            f"[resources.robot.actions]\nInsert = {{ {NUMBERS}, successes = 7.0 }}\n",
-            "2:79",
-            "expected a count in (0, attempts = 6.0] for successes, found 7.0",
-        ),
-        (
-            f"[resources.robot.actions]\nInsert = {{ {NUMBERS}, successes = 0 }}\n",
-            "2:79",
-            "expected a count in (0, attempts = 6.0] for successes, found 0",
+            '{"record": "observation", "run": "r", "message": 1, "resource": "robot", "actions":'
+            ' ["Insert"], "seconds": -1, "attempts": 1, "success": true}\n',
+            ":2:1: observation of robot: seconds must be at least 0",
         ),
     ],
 )
-def test_a_malformed_file_gives_one_placed_line(
-    tmp_path: Path, text: str, place: str, message: str
+def test_a_malformed_log_line_is_an_error_at_its_place(
+    tmp_path: Path, job: tuple[Path, Resources], line: str, message: str
 ) -> None:
-    path = tmp_path / "job.capabilities.toml"
-    path.write_text(text)
-    with pytest.raises(
-        LearnedCapabilitiesError, match=re.escape(f"{path}:{place}: {message}")
-    ) as e:
-        load_learned(RESOURCES, path)
-    assert isinstance(e.value, InputError) and "\n" not in str(e.value)
+    path, resources = job
+    state = open_learning(tmp_path / "learned.toml", resources, path)
+    with state.log.open("a") as f:
+        f.write(line)
+    with pytest.raises(LearnedCapabilitiesError, match=message):
+        read_log(state.log)
 
 
-def test_a_folder_or_binary_file_in_its_place_is_an_error(tmp_path: Path) -> None:
-    (tmp_path / "folder.toml").mkdir()
-    with pytest.raises(LearnedCapabilitiesError, match="folder.toml:1:1: expected a file"):
-        load_learned(RESOURCES, tmp_path / "folder.toml")
-    (tmp_path / "binary.toml").write_bytes(b"\x00\x01")
-    with pytest.raises(LearnedCapabilitiesError, match="binary.toml:1:1: "):
-        load_learned(RESOURCES, tmp_path / "binary.toml")
-
-
-def test_an_estimate_built_in_code_checks_itself() -> None:
-    from symbiont.errors import CapabilityError
-
-    with pytest.raises(CapabilityError, match="successes must be above 0 and at most"):
-        CapabilityEstimate(5.0, 4.0, 1.0, 5.0, 6.0)
-    with pytest.raises(CapabilityError, match="mean_s must be a positive number"):
-        CapabilityEstimate(5.0, 0.0, 1.0, 5.0, 4.0)
+def test_the_summary_is_toml_that_says_what_each_number_is(
+    tmp_path: Path, job: tuple[Path, Resources]
+) -> None:
+    path, resources = job
+    state = open_learning(tmp_path / "learned.toml", resources, path)
+    for i in range(5):
+        append_observation(state.log, obs("r1", i + 1, 5.0 + i, 1 + i % 2))
+    append_observation(
+        state.log, Observation("human", ("Find", "Move_Arm"), 14.0, 2, True, "r1", 99)
+    )
+    folded = rewrite_summary(state, resources, format_summary)
+    text = state.summary.read_text()
+    data = tomllib.loads(text)
+    assert data["observations"] == 6 and data["runs"] == 1 and data["prior_strength"] == 10
+    assert data["resources_sha256"] == folded.sha256
+    insert = data["resources"]["robot"]["actions"]["Insert"]
+    posterior = folded.learner(resources).posterior("robot", "Insert")
+    assert insert["p_success"] == pytest.approx(posterior.p_success, rel=1e-5)
+    assert insert["mean_s"] == pytest.approx(posterior.mean_s, rel=1e-5)
+    assert insert["mean_s_95"][0] < insert["mean_s"] < insert["mean_s_95"][1]
+    assert (insert["observations"], insert["attempts"], insert["successes"]) == (5, 7, 5)
+    assert set(data["resources"]["human"]["actions"]) == {"Find", "Move_Arm"}
+    for line in text.splitlines():  # every number says what it is
+        if "=" in line and not line.startswith("#"):
+            assert "#" in line or line.startswith("resources_sha256"), line
+    assert not list(tmp_path.glob(".learned.toml.*"))  # no temporary file left behind

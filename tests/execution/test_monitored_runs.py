@@ -245,8 +245,8 @@ def test_learning_during_the_run_moves_work_off_a_slow_resource() -> None:
 
     scenario = Scenario(faults=(Fault("slow", resource="robot", factor=8.0),))
     learner = Learner(RESOURCES)
-    monitoring = Monitoring(MODEL, FIXES, MonitorOptions(), scenario, learner)
-    s = run_job(JOB, RESOURCES, seed=0, runs=None, monitoring=monitoring)
+    monitoring = Monitoring(MODEL, FIXES, MonitorOptions(), scenario)
+    s = run_job(JOB, RESOURCES, seed=0, runs=None, monitoring=monitoring, learner=learner)
     assert s.completed and s.goal_reached, s.reason
     overruns = [i for i in s.incidents if i.check == "time"]
     assert 0 < len(overruns) <= MonitorOptions().max_recoveries

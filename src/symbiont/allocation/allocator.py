@@ -51,6 +51,9 @@ class Assignment:
     start_s: float
     """Expected start on the arm, after any handover, from the allocation's start."""
     finish_s: float
+    learning: bool = False
+    """Given to this resource to learn what it can do (``exploration.py``), not because it
+    is expected to be best."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,24 +9,19 @@ is our reading of it.
 
 Program flow: the Monitor turns each finished subtask into an ``Observation`` (which
 resource, the operator names of its elements, the seconds it took, the attempts it made and
-whether it succeeded; ``observation_of`` reads one from a ``Dispatch`` and its
-``SubtaskCompleted``) and gives it to ``Learner.observe``. ``Learner.resources()`` is then
-the resources with their capability parameters adjusted, for the DTA's next allocation;
-``Learner.changes()`` says what moved, for the run summary; ``learning_store`` saves the
-estimates with the job's state and loads them for the next run.
+whether it succeeded, and -- so that the same observation is never counted twice -- the run
+and the number of the message it was read from; ``observation_of`` reads one from a
+``Dispatch`` and its ``SubtaskCompleted``) and gives it to ``Learner.observe``.
+``Learner.resources()`` is then the resources with their capability parameters adjusted,
+for the DTA's next allocation; ``Learner.sampled`` draws them from the posteriors, for
+exploration; ``Learner.changes()`` says what moved, for the run summary; ``learning_store``
+keeps the observations in an append-only log and folds it into a learner for the next run.
 
-The estimate of one resource at one action (``CapabilityEstimate``) is a running one, of
-one *attempt*, as a ``Capability`` is:
-
-* the prior from the resources file counts as ``prior_weight`` pseudo-observations of one
-  attempt each, at its ``mean_s``, ``spread_s`` and ``p_success``: a few runs move the
-  figures, but do not overturn them;
-* the mean and spread of the duration of an attempt are Welford's running mean and sum of
-  squared deviations, each observation weighted by its attempts (a subtask seen only as
-  its total time over ``a`` attempts gives their mean, whose variance is ``spread²/a``);
-  ``spread_s² = M2 / n``, ``n`` counting the prior's pseudo-observations and the
-  observations;
-* ``p_success = successes / attempts``, prior pseudo-attempts included.
+What is believed of one resource at one action is a conjugate posterior of one *attempt*
+(``posterior.CapabilityPosterior``: Beta for success, Normal-Inverse-Gamma for duration),
+its prior the resources file's figure at ``prior_strength`` attempts. An observation of a
+subtask of one action is taken exactly: ``a`` attempts of ``T`` seconds in all, one success
+(or none, if it failed).
 
 A subtask of several actions (a grouped ``Find`` + ``Move_Arm``, 2.3.8) is observed only as a
 whole, and its observation is split among its actions by their current estimates:
@@ -47,26 +42,27 @@ whole, and its observation is split among its actions by their current estimates
 So a grouped subtask teaches the ratios of its actions' figures nothing -- the observations
 cannot tell them apart -- but scales them, within those ratios, to what the subtask is seen
 to take; an action also seen alone (a ``Move_Arm`` outside a group) learns its own. For one
-action all three rules are the plain running estimates.
+action all three rules are the exact conjugate update.
 """
 
 from __future__ import annotations
 
 import math
+import random
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+from symbiont.allocation.posterior import DEFAULT_PRIOR_STRENGTH, CapabilityPosterior
 from symbiont.allocation.resources import Capability, Resource, Resources
 from symbiont.errors import CapabilityError
 
 if TYPE_CHECKING:
-    from symbiont.bus.messages import Dispatch, SubtaskCompleted
+    from collections.abc import Mapping
 
-DEFAULT_PRIOR_WEIGHT = 5.0
-"""How many observations the resources file's figures count for."""
+    from symbiont.bus.messages import Dispatch, SubtaskCompleted
 
 Key = tuple[str, str]
 """(resource name, action name)."""
@@ -84,8 +80,20 @@ class Observation:
     attempts: int
     """Attempts made over all its elements: one per element when nothing was retried."""
     success: bool
+    run: str = ""
+    """The run it was observed in (``run_job``'s ``run_id``): with ``message``, what makes
+    it this observation and no other, so that merging and resuming never count it twice."""
+    message: int = 0
+    """The number of the message it was read from in that run's event log (1 for the
+    first message), the ``SubtaskCompleted`` or the Monitor's ``SubtaskInterrupted``."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.run, str):
+            raise CapabilityError(f"observation: expected a run id, found {self.run!r}")
+        if isinstance(self.message, bool) or not isinstance(self.message, int) or self.message < 0:
+            raise CapabilityError(
+                f"observation: expected a message number >= 0, found {self.message!r}"
+            )
         if not isinstance(self.resource, str) or not self.resource:
             raise CapabilityError(f"observation: expected a resource name, found {self.resource!r}")
         if not isinstance(self.actions, tuple) or not self.actions:
@@ -123,7 +131,9 @@ class Observation:
 _RETRIED = re.compile(r"success after (\d+) attempts?\Z")
 
 
-def observation_of(dispatch: Dispatch, completed: SubtaskCompleted) -> Observation:
+def observation_of(
+    dispatch: Dispatch, completed: SubtaskCompleted, run: str = "", message: int = 0
+) -> Observation:
     """The observation of a dispatched subtask from the message that ended it.
 
     Its outcome is ``success`` (one attempt per element), ``success after N attempts`` or
@@ -144,14 +154,16 @@ def observation_of(dispatch: Dispatch, completed: SubtaskCompleted) -> Observati
             f"subtask {completed.subtask_id}: expected the outcome 'success', 'success after N"
             f" attempts' or 'failure', found {outcome!r}"
         )
-    return Observation(completed.resource, actions, completed.actual_s, attempts, success)
+    return Observation(
+        completed.resource, actions, completed.actual_s, attempts, success, run, message
+    )
 
 
-def cut_short(dispatch: Dispatch, seconds: float) -> Observation:
+def cut_short(dispatch: Dispatch, seconds: float, run: str = "", message: int = 0) -> Observation:
     """The observation of a subtask the Monitor interrupted after ``seconds`` (an overrun the
     human reallocated or replanned): it took at least that long, and did not get done."""
     actions = _actions_of(dispatch)
-    return Observation(dispatch.resource, actions, seconds, len(actions), False)
+    return Observation(dispatch.resource, actions, seconds, len(actions), False, run, message)
 
 
 def _actions_of(dispatch: Dispatch) -> tuple[str, ...]:
@@ -161,88 +173,6 @@ def _actions_of(dispatch: Dispatch) -> tuple[str, ...]:
 
 def _positive(value: float) -> bool:
     return math.isfinite(value) and value > 0
-
-
-@dataclass(frozen=True, slots=True)
-class CapabilityEstimate:
-    """The running estimate of one resource's capability at one action: one attempt.
-
-    The state is what the learned-capabilities file holds: Welford's sum of squared
-    deviations ``M2`` is kept as ``spread_s = sqrt(M2 / n)``, so that a saved and loaded
-    estimate is the same one, to the bit.
-    """
-
-    n: float
-    """Observations so far, the prior's ``prior_weight`` pseudo-observations included."""
-    mean_s: float
-    """Mean duration of an attempt, weighted by attempts."""
-    spread_s: float
-    """Standard deviation of the duration of an attempt."""
-    attempts: float
-    """Attempts so far, prior pseudo-attempts included (fractional where a grouped subtask
-    was split among its actions)."""
-    successes: float
-
-    def __post_init__(self) -> None:
-        if not _positive(self.n):
-            raise CapabilityError(f"n must be a positive count, not {self.n}")
-        if not _positive(self.mean_s):
-            raise CapabilityError(f"mean_s must be a positive number of seconds, not {self.mean_s}")
-        if not (math.isfinite(self.spread_s) and self.spread_s >= 0):
-            raise CapabilityError(f"spread_s must be at least 0 seconds, not {self.spread_s}")
-        if not _positive(self.attempts):
-            raise CapabilityError(f"attempts must be a positive count, not {self.attempts}")
-        if not (_positive(self.successes) and self.successes <= self.attempts):
-            raise CapabilityError(
-                f"successes must be above 0 and at most the attempts ({self.attempts}),"
-                f" not {self.successes}"
-            )
-
-    @classmethod
-    def prior(cls, capability: Capability, weight: float) -> CapabilityEstimate:
-        """The resources file's figures as ``weight`` observations of one attempt each."""
-        return cls(
-            weight, capability.mean_s, capability.spread_s, weight, weight * capability.p_success
-        )
-
-    @property
-    def m2(self) -> float:
-        """Welford's sum of squared deviations (attempt-weighted)."""
-        return self.n * self.spread_s**2
-
-    @property
-    def p_success(self) -> float:
-        return min(1.0, self.successes / self.attempts)
-
-    def capability(self) -> Capability:
-        return Capability(self.mean_s, self.spread_s, self.p_success)
-
-    def updated(
-        self,
-        seconds_per_attempt: float,
-        attempts: float,
-        successes: float,
-        squared_deviation: float | None = None,
-    ) -> CapabilityEstimate:
-        """With one more observation: ``attempts`` attempts that took ``seconds_per_attempt``
-        each on average, ``successes`` of them successful.
-
-        ``squared_deviation`` is the observation's ``attempts * (seconds_per_attempt -
-        mean_s)²``, Welford's term, unless a split of a grouped subtask gives it otherwise.
-        """
-        total = self.attempts + attempts
-        delta = seconds_per_attempt - self.mean_s
-        mean = self.mean_s + delta * attempts / total
-        if squared_deviation is None:
-            squared_deviation = attempts * delta**2
-        # Welford: attempts * delta * (x - mean') = attempts * delta² * (old total / total)
-        m2 = self.m2 + squared_deviation * self.attempts / total
-        n = self.n + 1
-        if not mean > 0:  # every sample is >= 0 and the prior's mean > 0; rounding aside
-            mean = self.mean_s
-        return CapabilityEstimate(
-            n, mean, math.sqrt(max(m2, 0.0) / n), total, self.successes + successes
-        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -268,12 +198,12 @@ class Share:
     successes: float
     squared_deviation: float
     """Its part of the squared deviation of the subtask's seconds from what the current
-    means predict, in Welford's terms: ``attempts * (seconds_per_attempt - mean_s)²`` for a
-    subtask of one action."""
+    means predict: ``attempts · (seconds_per_attempt - mean_s)²`` for a subtask of one
+    action."""
 
 
 def split_observation(
-    observation: Observation, estimates: Iterable[CapabilityEstimate]
+    observation: Observation, estimates: Iterable[CapabilityPosterior]
 ) -> tuple[Share, ...]:
     """Each action's share of an observation, by the current ``estimates`` of its actions
     (in the same order): see the module's docstring."""
@@ -305,29 +235,41 @@ def split_observation(
 
 
 class Learner:
-    """The running estimates of every resource's capabilities, from the observations so far.
+    """The posteriors of every resource's capabilities, from the observations so far.
 
-    ``estimates`` are what earlier runs learned (``learning_store.load_learned``); a pair
-    (resource, action) without one starts from the resources file's capability as
-    ``prior_weight`` pseudo-observations.
+    ``observations`` are what earlier runs saw (``learning_store`` reads them from the
+    log), folded in the order given; a pair (resource, action) never observed is the
+    resources file's capability at ``prior_strength`` attempts. ``record`` is called with
+    every new observation ``observe`` takes (the log's append), never with one already
+    taken: observing an observation that names its run is idempotent, whichever way it
+    comes back (a resumed run's journal, a log merged twice). One without a run id cannot
+    be told from another alike, and counts each time.
     """
 
     def __init__(
         self,
         resources: Resources,
-        prior_weight: float = DEFAULT_PRIOR_WEIGHT,
-        estimates: Mapping[Key, CapabilityEstimate] | None = None,
+        prior_strength: float = DEFAULT_PRIOR_STRENGTH,
+        observations: Iterable[Observation] = (),
+        record: Callable[[Observation], None] | None = None,
     ) -> None:
-        if isinstance(prior_weight, bool) or not _positive(prior_weight):
-            raise CapabilityError(f"prior_weight must be a positive count, not {prior_weight}")
-        self.prior_weight = float(prior_weight)
+        if isinstance(prior_strength, bool) or not (
+            _positive(prior_strength) and prior_strength > 2
+        ):
+            raise CapabilityError(
+                f"prior_strength must be a number of attempts above 2, not {prior_strength}"
+            )
+        self.prior_strength = float(prior_strength)
         self._resources = resources
-        self._estimates: dict[Key, CapabilityEstimate] = {}
-        for (name, action), e in (estimates or {}).items():
-            self._resource(name, f"a learned capability of {name} at {action}")
-            self._estimates[(name, action)] = e
-        self._start = {key: e.capability() for key, e in self._estimates.items()}
-        self._observed: dict[Key, int] = {}
+        self._posteriors: dict[Key, CapabilityPosterior] = {}
+        self._seen: set[Observation] = set()
+        self._observations: list[Observation] = []
+        self._record: Callable[[Observation], None] | None = None
+        for o in observations:
+            self.observe(o)
+        self._record = record
+        self._start = {key: p.capability() for key, p in self._posteriors.items()}
+        self._before = {key: p.observations for key, p in self._posteriors.items()}
 
     @property
     def prior_resources(self) -> Resources:
@@ -335,58 +277,82 @@ class Learner:
         return self._resources
 
     @property
-    def estimates(self) -> Mapping[Key, CapabilityEstimate]:
-        """The learned estimates (observed or loaded), by resource in the resources file's
-        order, then action name."""
+    def observations(self) -> tuple[Observation, ...]:
+        """Every observation taken, in the order taken."""
+        return tuple(self._observations)
+
+    @property
+    def posteriors(self) -> Mapping[Key, CapabilityPosterior]:
+        """The posteriors of what was observed, by resource in the resources file's order,
+        then action name."""
         order = {name: i for i, name in enumerate(self._resources.names)}
-        keys = sorted(self._estimates, key=lambda k: (order[k[0]], k[1]))
-        return MappingProxyType({k: self._estimates[k] for k in keys})
+        keys = sorted(self._posteriors, key=lambda k: (order[k[0]], k[1]))
+        return MappingProxyType({k: self._posteriors[k] for k in keys})
 
-    def estimate(self, resource: str, action: str) -> CapabilityEstimate:
-        """The current estimate: learned, or the prior."""
-        learned = self._estimates.get((resource, action))
-        if learned is not None:
-            return learned
+    def prior(self, resource: str, action: str) -> CapabilityPosterior:
         r = self._resource(resource, f"an estimate of {resource} at {action}")
-        return CapabilityEstimate.prior(r.capability(action), self.prior_weight)
+        return CapabilityPosterior.prior(r.capability(action), self.prior_strength)
 
-    def observe(self, observation: Observation) -> None:
+    def posterior(self, resource: str, action: str) -> CapabilityPosterior:
+        """The current belief: learned, or the prior."""
+        learned = self._posteriors.get((resource, action))
+        return learned if learned is not None else self.prior(resource, action)
+
+    def observe(self, observation: Observation) -> bool:
+        """Take one observation; ``False`` (and nothing changes) if it was taken before."""
+        if observation.run and observation in self._seen:
+            return False
         self._resource(observation.resource, f"an observation of {observation.resource}")
-        current = [self.estimate(observation.resource, a) for a in observation.actions]
+        current = [self.posterior(observation.resource, a) for a in observation.actions]
         for share in split_observation(observation, current):
             key = (observation.resource, share.action)
-            self._estimates[key] = self.estimate(*key).updated(
+            self._posteriors[key] = self.posterior(*key).updated(
                 share.seconds_per_attempt, share.attempts, share.successes, share.squared_deviation
             )
-            self._observed[key] = self._observed.get(key, 0) + 1
+        if observation.run:
+            self._seen.add(observation)
+        self._observations.append(observation)
+        if self._record is not None:
+            self._record(observation)
+        return True
 
     def resources(self) -> Resources:
-        """The resources with their learned capability parameters: same resources, kinds,
-        defaults, ``cannot`` and ``must``; an action learned gets its own capability."""
+        """The resources with the posterior means as their capability parameters: same
+        resources, kinds, defaults, ``cannot`` and ``must``; an action learned gets its own
+        capability."""
+        return self._with({key: p.capability() for key, p in self._posteriors.items()})
+
+    def sampled(self, rng: random.Random, actions: Iterable[str]) -> Resources:
+        """The resources with capabilities of ``actions`` drawn from the posteriors, one
+        draw per resource and action, in a fixed order (Thompson sampling)."""
+        names = sorted(set(actions))
+        return self._with(
+            {(r, a): self.posterior(r, a).sample(rng) for r in self._resources.names for a in names}
+        )
+
+    def _with(self, capabilities: Mapping[Key, Capability]) -> Resources:
         out = []
         for r in self._resources:
-            learned = {a: e.capability() for (name, a), e in self._estimates.items()
-                       if name == r.name}  # fmt: skip
-            if not learned:
+            own = {a: c for (name, a), c in capabilities.items() if name == r.name}
+            if not own:
                 out.append(r)
                 continue
-            actions = dict(r.actions) | learned
+            actions = dict(r.actions) | own
             out.append(Resource(r.name, r.kind, r.default, actions, r.cannot, r.must))
         return Resources(tuple(out), self._resources.handover_s, self._resources.source)
 
     def changes(self) -> list[Change]:
         """Every capability that moved since the learner started, in the order of
-        ``estimates``."""
+        ``posteriors``."""
         out = []
-        for (name, action), e in self.estimates.items():
+        for (name, action), p in self.posteriors.items():
             before = self._start.get((name, action))
             if before is None:
                 before = self._resource(name, "").capability(action)
-            after = e.capability()
+            after = p.capability()
             if after != before:
-                out.append(
-                    Change(name, action, before, after, self._observed.get((name, action), 0))
-                )
+                seen = p.observations - self._before.get((name, action), 0)
+                out.append(Change(name, action, before, after, seen))
         return out
 
     def _resource(self, name: str, what: str) -> Resource:

@@ -85,6 +85,7 @@ def assignments_data(allocation: Allocation) -> tuple[Assignment, ...]:
             alternative=a.alternative,
             alternative_s=a.alternative_s,
             reason=a.reason,
+            learning=a.learning,
         )
         for a in allocation.assignments
     )

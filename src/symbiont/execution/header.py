@@ -49,6 +49,7 @@ def run_started(
     monitored: bool = False,
     started: datetime | None = None,
     time_s: float = 0.0,
+    run_id: str = "",
 ) -> RunStarted:
     """The header of a run of ``job``; ``started`` is the wall-clock start (now)."""
     when = (started or datetime.now(UTC)).astimezone(UTC)
@@ -64,6 +65,7 @@ def run_started(
         files=job_file_data(job, files),
         options=tuple(OptionData(k, _text(v)) for k, v in options.items()),
         monitored=monitored,
+        run_id=run_id,
     )
 
 

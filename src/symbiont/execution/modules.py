@@ -9,6 +9,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from symbiont.allocation.allocator import Allocation, allocate, reallocate
+from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.policies import DEFAULT_POLICY
 from symbiont.allocation.resources import Resources
 from symbiont.bus.bus import InProcessBus
@@ -98,6 +99,9 @@ class AllocatorModule:
     waits for ReallocateRequested(subtask, resource) -- the human's "reallocate" (3.2.1)
       gives the subtask to that (or the other) resource, recomputes the rest of the job
       from the resource holding the arm; replies AllocationProposed for the rest
+
+    With an ``explorer`` (``exploration.Explorer``), the job's first allocation and the
+    human's overrides of it explore within the budget; every later one exploits.
     """
 
     def __init__(
@@ -106,12 +110,15 @@ class AllocatorModule:
         clock: Clock,
         resources: Resources | Callable[[], Resources],
         policy: str,
+        explorer: Explorer | None = None,
     ):
         """``resources`` may be a function giving the current capability parameters (a
         ``Learner``'s, 3.1), asked at every allocation."""
         self.bus, self.clock = bus, clock
         self._resources = resources
         self.policy = policy or DEFAULT_POLICY
+        self.explorer = explorer
+        self._exploring = False
         self.tree: TaskTree | None = None
         self.allocation: Allocation | None = None
         self.holder: str | None = None
@@ -136,15 +143,24 @@ class AllocatorModule:
         )
 
     def allocate(self, request: AllocationRequested) -> Reply:
+        first = self.tree is None
         self.tree = tree_from_data(request.task_tree)
-        allocation = allocate(self.tree, self.resources, request.policy or self.policy)
+        policy = request.policy or self.policy
+        self._exploring = first and self.explorer is not None
+        if self._exploring and self.explorer is not None:
+            allocation = self.explorer(self.tree, policy)
+        else:
+            allocation = allocate(self.tree, self.resources, policy)
         return self._proposed(request.correlation_id, allocation)
 
     def override(self, request: AllocationOverridden) -> Reply:
         if self.tree is None or self.allocation is None:
             raise SymbiontError("AllocationOverridden before any AllocationRequested")
         overrides = {o.subtask_id: o.resource for o in request.overrides}
-        allocation = allocate(self.tree, self.resources, self.allocation.policy, overrides)
+        if self._exploring and self.explorer is not None:
+            allocation = self.explorer(self.tree, self.allocation.policy, overrides)
+        else:
+            allocation = allocate(self.tree, self.resources, self.allocation.policy, overrides)
         return self._proposed(request.correlation_id, allocation)
 
     def reallocate(self, request: ReallocateRequested) -> Reply:

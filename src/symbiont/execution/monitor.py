@@ -54,6 +54,7 @@ from symbiont.bus.messages import (
     HumanDecision,
     HumanDecisionRequested,
     JobAborted,
+    Message,
     Overrun,
     PlanReady,
     PlanRevised,
@@ -134,7 +135,7 @@ class AutomatedMonitor:
         sensors: Sensors,
         fixes: PlanFixes,
         options: MonitorOptions,
-        learn: Callable[[Observation], None] | None = None,
+        learn: Callable[[Observation, Message], None] | None = None,
     ) -> None:
         self.bus, self.clock, self.scheduler = bus, clock, scheduler
         self.job, self.model, self.sensors, self.fixes = job, model, sensors, fixes
@@ -382,17 +383,16 @@ class AutomatedMonitor:
             return decision
         started = time.perf_counter()
         run.stopped = True
-        self.bus.publish(
-            SubtaskInterrupted(
-                time_s=self.clock.now(),
-                sender=AUTOMATED_MONITOR,
-                subtask_id=run.subtask.id,
-                resource=run.dispatch.resource,
-                reason=f"{decision}: {problem}",
-            )
+        interrupted = SubtaskInterrupted(
+            time_s=self.clock.now(),
+            sender=AUTOMATED_MONITOR,
+            subtask_id=run.subtask.id,
+            resource=run.dispatch.resource,
+            reason=f"{decision}: {problem}",
         )
+        self.bus.publish(interrupted)
         if incident.check == "time" and self.learn is not None:
-            self.learn(cut_short(run.dispatch, self.clock.now() - run.start_s))
+            self.learn(cut_short(run.dispatch, self.clock.now() - run.start_s), interrupted)
         self.in_a_row += 1
         if self.in_a_row > self.options.max_recoveries:
             incident.recovery = "gave up"
@@ -611,7 +611,7 @@ class AutomatedMonitor:
         if run is None or run.stopped or m.subtask_id != run.subtask.id:
             return
         if self.learn is not None:
-            self.learn(observation_of(run.dispatch, m))
+            self.learn(observation_of(run.dispatch, m), m)
         if m.outcome == "failure":
             return
         expected = WorldModel(self.world)

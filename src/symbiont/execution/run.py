@@ -5,32 +5,46 @@ executive and one simulated resource per resource of the job, runs the discrete-
 to the end of the job, and returns a ``RunSummary``. Every message goes to the event log
 (``runs/<time>-<job>.jsonl``), the record of the run; ``replay_world`` rebuilds the world
 model from a log.
+
+With a ``learner`` the run learns the resources' capabilities (3.1): each finished subtask
+is an ``Observation`` -- from the Automated Monitor when it runs, else from the
+``SubtaskCompleted`` itself -- stamped with the run's id and the number of the message it
+was read from (its line in the event log), and the DTA allocates by what has been learned
+so far, this run included. ``explorer`` makes the first allocation explore (3.1,
+``exploration.py``); ``truth`` gives the simulated resources capabilities other than the
+estimates the DTA sees, so that learning can be tested.
 """
 
 from __future__ import annotations
 
 import random
+import uuid
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 
-from symbiont.allocation.learning import Learner
+from symbiont.allocation.exploration import Explorer
+from symbiont.allocation.learning import Learner, Observation, observation_of
 from symbiont.allocation.resources import Resources
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import Clock, VirtualClock
 from symbiont.bus.log import EventLog
 from symbiont.bus.messages import (
+    AllocationProposed,
     Dispatch,
     JobAborted,
     JobCompleted,
     Message,
+    PlanReady,
     SubtaskCompleted,
+    SubtaskInterrupted,
     SubtaskStarted,
     WorldModelUpdated,
 )
+from symbiont.errors import ResourcesError
 from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
-from symbiont.execution.convert import conditions_from, patterns_from
+from symbiont.execution.convert import conditions_from, patterns_from, tree_from_data
 from symbiont.execution.executive import Executive, ExecutiveOptions
 from symbiont.execution.header import run_started
 from symbiont.execution.modules import (
@@ -48,6 +62,7 @@ from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
 from symbiont.planning.steps import apply_lists, deleted_by
+from symbiont.planning.task_tree import TaskTree
 from symbiont.planning.unify import Unifier
 from symbiont.planning.world import WorldModel, satisfy
 from symbiont.recovery.fixes import PlanFixes
@@ -75,7 +90,6 @@ class Monitoring:
     """The plan fixes; none: every replan is complete."""
     options: MonitorOptions = MonitorOptions()
     scenario: Scenario = Scenario()
-    learner: Learner | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,6 +121,13 @@ class RunSummary:
     """The sensors the Monitor found faulty during the run."""
     goal_reached: bool = False
     """Whether the job's goal holds in the simulated cell itself (not in the world model)."""
+    run_id: str = ""
+    """What the run's observations name it by (3.1): the event log's name without
+    ``.jsonl``, unless given."""
+    task_tree: TaskTree | None = None
+    """The task tree of the job's first plan."""
+    learning: tuple[int, ...] = ()
+    """The subtasks the first allocation gave to a resource to learn (exploration)."""
 
     def seconds_per_resource(self) -> dict[str, float]:
         out = dict.fromkeys(self.resources, 0.0)
@@ -132,9 +153,20 @@ class _Recorder:
     end: JobCompleted | JobAborted | None = None
     count: int = 0
     expected_makespan_s: float = 0.0
+    tree: TaskTree | None = None
+    learning: tuple[int, ...] | None = None
+    numbers: dict[int, int] = field(default_factory=dict)
+    """The message number of each SubtaskCompleted and SubtaskInterrupted not yet learned
+    from, by the message's identity (the object sent is the object delivered)."""
 
     def __call__(self, m: Message) -> None:
         self.count += 1
+        if isinstance(m, SubtaskCompleted | SubtaskInterrupted):
+            self.numbers[id(m)] = self.count
+        if isinstance(m, PlanReady) and self.tree is None:
+            self.tree = tree_from_data(m.task_tree)
+        if self.learning is None and isinstance(m, AllocationProposed):
+            self.learning = tuple(a.subtask_id for a in m.assignments if a.learning)
         if isinstance(m, Dispatch):
             self.names[m.subtask_id] = " + ".join(m.elements)
             self.expected[m.subtask_id] = m.expected_s
@@ -176,13 +208,20 @@ def run_job(
     decider: Decider | None = None,
     options: Mapping[str, object] = {},  # noqa: B006 -- read only
     files: Iterable[tuple[str, Path]] = (),
+    learner: Learner | None = None,
+    explorer: Explorer | None = None,
+    truth: Resources | None = None,
+    run_id: str | None = None,
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell.
 
     ``decider`` answers the Automated Monitor's questions (3.2.1); without it the scenario's
     scripted answers do (``ScriptedHuman``). ``options`` (the flags given) and ``files``
     (role, path: files read beside the job's, such as ``scenario``) go into the run's
-    header, ``RunStarted``, the first message sent and the first line of the event log."""
+    header, ``RunStarted``, the first message sent and the first line of the event log.
+    ``learner``, ``explorer`` and ``truth``: see the module's docstring; ``run_id`` names
+    the run in its observations and its header (default: the event log's name, or a fresh
+    one without a log)."""
     clock = clock or VirtualClock()
     bus = InProcessBus()
     recorder = _Recorder()
@@ -191,6 +230,11 @@ def run_job(
     log = EventLog.create(job.name, runs, started) if runs is not None else None
     if log is not None:
         bus.add_sink(log.write)
+    if run_id is None:
+        run_id = log.path.stem if log is not None else f"run-{uuid.uuid4().hex[:12]}"
+    learn = None if learner is None else _learning(learner, recorder, run_id)
+    if truth is not None:
+        _same_resources(truth, resources)
     if watch is not None:
         bus.add_sink(watch)
     header = run_started(
@@ -203,6 +247,7 @@ def run_job(
         monitored=monitoring is not None,
         started=started,
         time_s=clock.now(),
+        run_id=run_id,
     )
     bus.publish(header)
     scheduler = Scheduler(clock, bus)
@@ -210,13 +255,14 @@ def run_job(
     rng = random.Random(seed)
     JobPlannerModule(bus, clock, job, limits or Limits())
     # with a learner, the DTA allocates by what has been learned so far, this run included
-    learner = monitoring.learner if monitoring is not None else None
-    AllocatorModule(bus, clock, learner.resources if learner else resources, policy)
+    AllocatorModule(bus, clock, learner.resources if learner else resources, policy, explorer)
     if decider is None and monitoring is not None:
         decider = ScriptedHuman(monitoring.scenario)
     HumanInterface(bus, clock, approver, decider)
-    options = ExecutiveOptions(planner, policy, resources.handover_s, monitoring is not None)
-    executive = Executive(bus, clock, scheduler, job, options)
+    executive_options = ExecutiveOptions(
+        planner, policy, resources.handover_s, monitoring is not None
+    )
+    executive = Executive(bus, clock, scheduler, job, executive_options)
     injector: FaultInjector | None = None
     monitor: AutomatedMonitor | None = None
     sensors: SimulatedSensors | None = None
@@ -234,9 +280,10 @@ def run_job(
                 deletes = tuple(x for x in deletes if x.name != "Handempty")
             world.perform(deletes, adds)
 
+    cell = truth if truth is not None else resources
     simulated = {
         r.name: SimulatedResource(r, bus, scheduler, random.Random(rng.random()), perform)
-        for r in resources
+        for r in cell
     }
     if monitoring is not None:
         sensors = SimulatedSensors(
@@ -255,9 +302,10 @@ def run_job(
         )
         monitor = AutomatedMonitor(
             bus, clock, scheduler, job, monitoring.model, sensors,
-            monitoring.fixes or PlanFixes(), monitoring.options,
-            learner.observe if learner else None,
+            monitoring.fixes or PlanFixes(), monitoring.options, learn,
         )  # fmt: skip
+    elif learn is not None:
+        _observe_completions(bus, learn)
     try:
         scheduler.after(0.0, executive.start)
         scheduler.run()
@@ -273,12 +321,12 @@ def run_job(
         # 3.2.3: on every condition the sensors can see, the model says what a perfect
         # reading of the true cell says (they cannot tell which object the gripper holds);
         # what only a sensor set aside as faulty could tell is no longer seen
-        truth = sensors.true_readings()
+        readings = sensors.true_readings()
         model = monitoring.model
         for c in sorted(frozenset(executive.world) | frozenset(world.true_state), key=str):
             if not model.monitorable(c):
                 continue
-            seen = model.judge(c, truth, aside)
+            seen = model.judge(c, readings, aside)
             if seen is None:
                 unobservable.append(str(c))
             elif (c in executive.world) != seen:
@@ -306,7 +354,49 @@ def run_job(
         set_aside=tuple(sorted(aside)),
         goal_reached=satisfy(world.true_state, job.problem.goal, Unifier(job.problem.types), {})
         is not None,
+        run_id=run_id,
+        task_tree=recorder.tree,
+        learning=recorder.learning or (),
     )
+
+
+def _learning(
+    learner: Learner, recorder: _Recorder, run_id: str
+) -> Callable[[Observation, Message], None]:
+    """What the run learns from: an observation read from ``message``, stamped with the run
+    id and the message's number."""
+
+    def learn(observation: Observation, message: Message) -> None:
+        number = recorder.numbers.pop(id(message), 0)
+        learner.observe(replace(observation, run=run_id, message=number))
+
+    return learn
+
+
+def _observe_completions(bus: InProcessBus, learn: Callable[[Observation, Message], None]) -> None:
+    """Without the Automated Monitor, each completed subtask is observed as it reports."""
+    dispatched: dict[int, Dispatch] = {}
+
+    def dispatch(d: Dispatch) -> None:
+        dispatched[d.subtask_id] = d
+
+    def completed(m: SubtaskCompleted) -> None:
+        d = dispatched.pop(m.subtask_id, None)
+        if d is not None:
+            learn(observation_of(d, m), m)
+
+    bus.subscribe(Dispatch, dispatch)
+    bus.subscribe(SubtaskCompleted, completed)
+
+
+def _same_resources(truth: Resources, resources: Resources) -> None:
+    """The truth of a simulated cell is of the job's resources, no more, no fewer."""
+    if set(truth.names) != set(resources.names):
+        raise ResourcesError(
+            truth.source, 1, 1,
+            f"expected the resources of {resources.source} ({', '.join(resources.names)}),"
+            f" found {', '.join(truth.names)}",
+        )  # fmt: skip
 
 
 def _rows_of(

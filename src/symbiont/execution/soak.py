@@ -128,19 +128,19 @@ def soak(
 ) -> SoakReport:
     """``runs`` seeded runs of ``job``, run ``i`` with seed ``i`` and a scenario drawn from
     ``random.Random(seed)``; each learns capabilities afresh from ``resources`` (3.1), as
-    ``symbiont run`` does. ``monitoring`` gives the sensor model, fixes and options; its
-    scenario and learner are replaced per run. ``sensors`` may stick; ``steps`` bounds the
+    ``symbiont run`` does with a new learned file. ``monitoring`` gives the sensor model,
+    fixes and options; its scenario is replaced per run. ``sensors`` may stick; ``steps`` bounds the
     plan step a sensor sticks at."""
     rng = random.Random(seed)
     out = []
     for i in range(runs):
         scenario = random_scenario(rng, resources.names, sensors, steps)
-        each = Monitoring(
-            monitoring.model, monitoring.fixes, monitoring.options, scenario, Learner(resources)
-        )
+        each = Monitoring(monitoring.model, monitoring.fixes, monitoring.options, scenario)
         start = time.perf_counter()
         try:
-            summary: RunSummary | None = run_job(job, resources, seed=i, runs=None, monitoring=each)
+            summary: RunSummary | None = run_job(
+                job, resources, seed=i, runs=None, monitoring=each, learner=Learner(resources)
+            )
             error = ""
         except Exception as e:  # noqa: BLE001 -- the soak reports every exception as a bug
             summary, error = None, f"{type(e).__name__}: {e}"

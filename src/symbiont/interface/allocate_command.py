@@ -2,9 +2,13 @@
 
     symbiont allocate JOB [--policy NAME] [--override ID=RESOURCE ...] [--format text|json]
                           [--planner NAME] [--resources FILE]
+                          [--learn FILE] [--no-learning] [--force] [--explore BUDGET] [--seed N]
 
 Prints the allocation table -- subtask, resource, expected time, the alternative's time and
-why -- and the expected makespan and handovers; ``--format json`` prints one object.
+why -- and the expected makespan and handovers; ``--format json`` prints one object. It
+uses the capabilities ``symbiont run`` would, learned ones included (``capabilities_command``),
+and says which on standard error; with ``--explore`` it shows the exploring allocation of
+``run --explore --seed N``, the subtasks given to learn marked.
 Exit status as ``symbiont plan``: 1 no plan, 2 bad input (a one-line ``FILE:LINE:COL``
 error, or the allocation's constraints in conflict).
 """
@@ -40,6 +44,7 @@ def add_allocate_command(
     if not arguments:
         return
     from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
+    from symbiont.interface.capabilities_command import add_learning_arguments, budget
 
     add_job_arguments(p)
     p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
@@ -59,6 +64,14 @@ def add_allocate_command(
     )
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
     p.add_argument("--format", choices=("text", "json"), default="text")
+    add_learning_arguments(p)
+    p.add_argument(
+        "--explore",
+        type=budget,
+        metavar="BUDGET",
+        help="explore as run --explore would: a fraction of the makespan (0.02) or seconds (15s)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the exploration's draws")
 
 
 def _override(text: str) -> tuple[int, str]:
@@ -73,14 +86,21 @@ def run_allocate(args: argparse.Namespace) -> int:
     import shutil
 
     from symbiont.allocation.allocator import allocate
+    from symbiont.allocation.learning import Learner
     from symbiont.allocation.resources import read_resources
     from symbiont.errors import AllocationError
     from symbiont.exitcodes import ExitCode
+    from symbiont.interface.capabilities_command import open_learned, say_capabilities
     from symbiont.planning.problem import Limits
     from symbiont.planning.task_tree import build_task_tree
 
     job = job_from_args(args)
-    resources = read_resources(_resources_file(args, job))
+    path = _resources_file(args, job)
+    resources = read_resources(path)
+    state = open_learned(args, job, resources, path, write=False)
+    learner = state.learner(resources) if state is not None else None
+    if learner is not None:
+        resources = learner.resources()
     overrides: dict[int, str] = {}
     for sid, resource in args.override:
         if sid in overrides and overrides[sid] != resource:
@@ -95,7 +115,18 @@ def run_allocate(args: argparse.Namespace) -> int:
         print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
         return ExitCode.NO_PLAN
     tree = build_task_tree(job.name, result.steps, job.groupings)
-    allocation = allocate(tree, resources, args.policy, overrides)
+    if args.explore is not None:
+        import random
+
+        from symbiont.allocation.exploration import Explorer
+
+        explorer = Explorer(
+            learner or Learner(resources), args.explore, random.Random(f"explore:{args.seed}")
+        )
+        allocation = explorer(tree, args.policy, overrides)
+    else:
+        allocation = allocate(tree, resources, args.policy, overrides)
+    say_capabilities(state, path)
     if args.format == "json":
         print(json.dumps(allocation_json(allocation, tree, resources), indent=1))
     else:
@@ -146,6 +177,7 @@ def allocation_json(allocation: Allocation, tree: TaskTree, resources: Resources
                 "alternative": a.alternative,
                 "alternative_s": a.alternative_s,
                 "reason": a.reason,
+                "learning": a.learning,
             }
             for a in allocation.assignments
         ],

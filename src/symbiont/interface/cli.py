@@ -4,6 +4,7 @@
     symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
     symbiont check JOB [--coverage rows|summary|none] [--planner NAME]
     symbiont schema [-o FILE]
+    symbiont allocate JOB ...; symbiont run JOB ...; symbiont capabilities JOB ...
 
 Exit status: ``symbiont.exitcodes.ExitCode`` (docs/exit-codes.md): 0 success, 1 no plan found
 or a run aborted, 2 bad input (one ``FILE:LINE:COL: ...`` line), 3 the environment failed,
@@ -51,6 +52,7 @@ COMMANDS = (
     "import-pddl",
     "run",
     "schema",
+    "capabilities",
 )
 """The subcommands ``build_parser`` can build alone (a command not listed here still works:
 it is then built with all the others)."""
@@ -66,6 +68,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     unknown command need."""
     from symbiont.interface.allocate_command import add_allocate_command
     from symbiont.interface.bus_commands import add_schema_command
+    from symbiont.interface.capabilities_command import add_capabilities_command
     from symbiont.interface.pddl_commands import add_export_command, add_import_command
     from symbiont.interface.run_command import add_run_command
 
@@ -130,6 +133,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         )
     if wanted("allocate"):
         add_allocate_command(sub, arguments=arguments("allocate"))
+    if wanted("capabilities"):
+        add_capabilities_command(sub, arguments=arguments("capabilities"))
     if wanted("export-pddl"):
         add_export_command(sub, arguments=arguments("export-pddl"))
     if wanted("import-pddl"):
@@ -303,6 +308,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from symbiont.interface.run_command import run_run
 
             return run_run(args)
+        if args.command == "capabilities":
+            from symbiont.interface.capabilities_command import run_capabilities
+
+            return run_capabilities(args)
         if args.command == "schema":
             from symbiont.interface.bus_commands import run_schema
 

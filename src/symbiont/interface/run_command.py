@@ -2,7 +2,8 @@
 
     symbiont run JOB [--approve] [--policy NAME] [--planner NAME] [--seed N]
                      [--realtime SPEED] [--gantt FILE.png] [--report FILE.json] [--runs DIR]
-                     [--scenario F] [--decide {ask,script}] [--no-monitor] [--no-learning]
+                     [--scenario F] [--decide {ask,script}] [--no-monitor]
+                     [--learn FILE] [--no-learning] [--force] [--explore BUDGET] [--truth F]
 
 Without ``--approve`` the allocation is shown and the human is asked in the terminal; with
 no terminal to ask, ``--approve`` is required. The Automated Monitor's questions (3.2.1:
@@ -10,8 +11,17 @@ ignore, reallocate or replan) are answered by ``--decide``: ``ask`` puts each on
 human in the terminal (``TerminalHuman``; without a terminal the answers are read from
 standard input, one a line), ``script`` takes the scenario's answers, then its default. The
 default is ``ask`` when the allocation is approved in the terminal (no ``--approve``) and the
-scenario scripts no answers, else ``script``. Exit 0 when the job completes, 1 when it is
-aborted, 2 on bad input.
+scenario scripts no answers, else ``script``.
+
+Capability learning (3.1, ``capabilities_command``): the run says on standard error which
+capabilities it uses; a job that learns appends each observation to its log as it is taken
+and rewrites the learned summary at the end. ``--explore BUDGET`` lets the first allocation
+give subtasks to a resource to learn, within BUDGET (a fraction of the expected makespan,
+``0.02``, or seconds, ``15s``), by Thompson draws seeded from ``--seed``. ``--truth FILE``
+gives the simulated human and robot the capabilities of another resources file; the DTA
+sees only the job's and what was learned, and the run reports the regret of the exploiting
+allocation under the truth. Exit 0 when the job completes, 1 when it is aborted, 2 on bad
+input.
 """
 
 from __future__ import annotations
@@ -39,6 +49,7 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
     if not arguments:
         return
     from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
+    from symbiont.interface.capabilities_command import add_learning_arguments, budget
     from symbiont.planners import PLANNERS
 
     add_job_arguments(p)
@@ -61,10 +72,19 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         " (default: ask without --approve when the scenario scripts no answers, else script)",
     )
     p.add_argument("--no-monitor", action="store_true", help="run without the Automated Monitor")
+    add_learning_arguments(p)
     p.add_argument(
-        "--no-learning",
-        action="store_true",
-        help="neither use nor update the learned capability parameters",
+        "--explore",
+        type=budget,
+        metavar="BUDGET",
+        help="give subtasks to a resource to learn what it can do, at an expected cost of at"
+        " most BUDGET: a fraction of the expected makespan (0.02) or seconds (15s)",
+    )
+    p.add_argument(
+        "--truth",
+        type=Path,
+        metavar="FILE",
+        help="a resources file of the simulated human's and robot's true capabilities",
     )
 
 
@@ -77,6 +97,7 @@ def run_run(args: argparse.Namespace) -> int:
     from symbiont.execution.modules import approve_all
     from symbiont.execution.run import run_job
     from symbiont.exitcodes import ExitCode
+    from symbiont.interface.capabilities_command import open_learned, say_capabilities
     from symbiont.interface.terminal import Progress, terminal_approver
 
     job = job_from_args(args)
@@ -86,6 +107,7 @@ def run_run(args: argparse.Namespace) -> int:
             str(job.inputs.rules or "job"), 1, 1, "expected a resources file, found none"
         )
     resources = read_resources(path)
+    truth = read_resources(args.truth) if args.truth else None
     console = Console(highlight=False)
     if not args.approve and not sys.stdin.isatty():
         print(
@@ -94,35 +116,76 @@ def run_run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return ExitCode.BAD_INPUT
+    if args.explore is not None and (args.no_learning or not (args.learn or job.inputs.learned)):
+        print(
+            "symbiont: --explore learns for the next runs: name a learned file (--learn FILE,"
+            ' or learned = "learned.toml" in job.toml)',
+            file=sys.stderr,
+        )
+        return ExitCode.BAD_INPUT
     clock = RealClock(args.realtime) if args.realtime else VirtualClock()
-    monitoring, learner, learned_path = _monitoring(args, job, resources)
-    if learner is not None:
-        resources = learner.resources()
+    monitoring = _monitoring(args, job)
+    state = open_learned(args, job, resources, Path(path), write=True)
+    learner = explorer = None
+    if state is not None:
+        from symbiont.allocation.learning_store import append_observation
+
+        log = state.log
+        learner = state.learner(resources, record=lambda o: append_observation(log, o))
+        if args.explore is not None:
+            import random
+
+            from symbiont.allocation.exploration import Explorer
+
+            explorer = Explorer(learner, args.explore, random.Random(f"explore:{args.seed}"))
+    say_capabilities(state, Path(path))
     progress = Progress(console, bool(args.realtime))
     approver = approve_all if args.approve else progress.paused(terminal_approver(console))
     decider = _decider(args, monitoring, console, progress)
-    with progress:
-        summary = run_job(
-            job,
-            resources,
-            policy=args.policy,
-            planner=args.planner,
-            seed=args.seed,
-            clock=clock,
-            approver=approver,
-            runs=args.runs,
-            watch=progress.watch,
-            monitoring=monitoring,
-            decider=decider,
-            options=_options(args),
-            files=_files(args, path),
-        )
-    _print_summary(console, summary)
-    if learner is not None and learned_path is not None:
-        from symbiont.allocation.learning_store import save_learned
+    try:
+        with progress:
+            summary = run_job(
+                job,
+                resources,
+                policy=args.policy,
+                planner=args.planner,
+                seed=args.seed,
+                clock=clock,
+                approver=approver,
+                runs=args.runs,
+                watch=progress.watch,
+                monitoring=monitoring,
+                decider=decider,
+                options=_options(args),
+                files=_files(args, path, state),
+                learner=learner,
+                explorer=explorer,
+                truth=truth,
+            )
+    finally:
+        if state is not None:  # what a run learned is in the log already; the summary of it
+            from symbiont.allocation.learning_store import rewrite_summary
+            from symbiont.allocation.learning_summary import format_summary
 
-        save_learned(learner, learned_path)
-        _print_learning(console, learner, learned_path)
+            state = rewrite_summary(state, resources, format_summary)
+    _print_summary(console, summary)
+    if explorer is not None and explorer.last is not None:
+        e = explorer.last
+        ids = ", ".join(map(str, e.learning)) or "none"
+        console.print(
+            f"explored: subtasks given to a resource to learn: {ids}; expected cost"
+            f" {e.cost_s:.1f} s of a budget of {e.budget_s:.1f} s ({args.explore})"
+        )
+    if learner is not None and state is not None:
+        _print_learning(console, learner, state.summary)
+    if truth is not None and learner is not None and summary.task_tree is not None:
+        from symbiont.allocation.exploration import regret
+
+        r = regret(summary.task_tree, learner.resources(), truth, args.policy)
+        console.print(
+            f"regret under the truth ({args.truth}): the exploiting allocation's expected"
+            f" makespan {r.makespan_s:.1f} s vs {r.best_s:.1f} s best, {r.fraction:.1%}"
+        )
     if args.gantt:
         from symbiont.interface.gantt import draw_gantt
 
@@ -141,18 +204,22 @@ def _options(args: argparse.Namespace) -> dict[str, object]:
     return {k: v for k, v in sorted(vars(args).items()) if k != "command"}
 
 
-def _files(args: argparse.Namespace, resources: Path) -> list[tuple[str, Path]]:
+def _files(args: argparse.Namespace, resources: Path, state: Any) -> list[tuple[str, Path]]:
     """The files read beside the job's own, for the header (``RunStarted.files``)."""
     files = [("resources", resources)]
     if args.scenario is not None:
         files.append(("scenario", args.scenario))
+    if args.truth is not None:
+        files.append(("truth", args.truth))
+    if state is not None:
+        files.append(("learned", state.log))
     return files
 
 
-def _monitoring(args: argparse.Namespace, job: Any, resources: Any) -> tuple[Any, Any, Any]:
+def _monitoring(args: argparse.Namespace, job: Any) -> Any:
     """The Automated Monitor's set-up from the job and the flags (none without sensors)."""
     if args.no_monitor or job.inputs.sensors is None:
-        return None, None, None
+        return None
     from symbiont.execution.monitor import MonitorOptions
     from symbiont.execution.run import Monitoring
     from symbiont.execution.scenario import Scenario, read_scenario
@@ -165,14 +232,8 @@ def _monitoring(args: argparse.Namespace, job: Any, resources: Any) -> tuple[Any
 
         fixes = read_plan_fixes(job.inputs.recovery, job.problem.types, job.problem.rules)
     scenario = read_scenario(args.scenario) if args.scenario else Scenario()
-    learner = learned_path = None
-    if not args.no_learning:
-        from symbiont.allocation.learning_store import load_learned
-
-        learned_path = args.runs / f"{_safe(job.name)}.capabilities.toml"
-        learner = load_learned(resources, learned_path)
     options = MonitorOptions(planner=args.planner if args.planner != "goalstack" else "search")
-    return Monitoring(model, fixes, options, scenario, learner), learner, learned_path
+    return Monitoring(model, fixes, options, scenario)
 
 
 def _decider(
@@ -189,15 +250,11 @@ def _decider(
     return progress.paused(TerminalHuman(console))
 
 
-def _safe(name: str) -> str:
-    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
-
-
 def _print_learning(console: Console, learner: Any, path: Path) -> None:
     changes = learner.changes()
     if not changes:
         return
-    console.print(f"capability parameters learned ({path}):")
+    console.print(f"capability parameters learned this run (summary: {path.name}):")
     for c in changes[:12]:
         console.print(
             f"  {c.resource} {c.action}: mean {c.before.mean_s:.1f} -> {c.after.mean_s:.1f} s,"

@@ -95,9 +95,16 @@ def terminal_approver(console: Console) -> Any:
             table.add_column(col)
         for a in request.assignments:
             alt = f"{a.alternative} {a.alternative_s:.1f}" if a.alternative else ""
-            table.add_row(str(a.subtask_id), a.resource, f"{a.expected_s:.1f}", alt, a.reason)
+            who = f"{a.resource} (to learn)" if a.learning else a.resource
+            table.add_row(str(a.subtask_id), who, f"{a.expected_s:.1f}", alt, a.reason)
         console.print(table)
         console.print(f"expected makespan {request.expected_makespan_s:.1f} s")
+        learning = sum(a.learning for a in request.assignments)
+        if learning:
+            console.print(
+                f"{learning} subtask{'s' if learning != 1 else ''} given to a resource to learn"
+                " what it can do (--explore)"
+            )
         while True:
             answer = console.input(
                 "Approve? [bold]y[/] yes, [bold]n[/] no,"

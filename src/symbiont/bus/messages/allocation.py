@@ -11,7 +11,8 @@ class Assignment(Record, frozen=True):
 
     ``alternative`` is the best other resource and ``alternative_s`` its expected seconds
     (both ``None`` when no other resource can do the subtask); ``reason`` says why this
-    resource was chosen (the policy's criterion, a constraint, or the human's override).
+    resource was chosen (the policy's criterion, a constraint, or the human's override);
+    ``learning`` marks a subtask given to a resource to learn what it can do (3.1).
     """
 
     subtask_id: int
@@ -20,6 +21,7 @@ class Assignment(Record, frozen=True):
     alternative: str | None
     alternative_s: float | None
     reason: str
+    learning: bool = False
 
 
 class Override(Record, frozen=True):

@@ -33,7 +33,9 @@ class RunStarted(Message, frozen=True, kw_only=True):
     Later concerns extend this message with fields of their own, each with a default, rather
     than adding headers: a log written before a field existed still reads.
     ``monitored``: whether the Automated Monitor watches the run (a sensor model and no
-    ``--no-monitor``).
+    ``--no-monitor``). ``run_id``: what the run's capability observations name it by (3.1;
+    the event log's name without ``.jsonl``, unless the caller gives one), so that a resumed
+    run goes on learning as the same run.
     """
 
     job: str
@@ -45,3 +47,4 @@ class RunStarted(Message, frozen=True, kw_only=True):
     files: tuple[JobFileData, ...] = ()
     options: tuple[OptionData, ...] = ()
     monitored: bool = False
+    run_id: str = ""
