@@ -15,6 +15,7 @@ from symbiont.bus.messages import (
     AllocationRequested,
     ApprovalRequested,
     Assignment,
+    ContinuingSpan,
     Discrepancy,
     Dispatch,
     EmtRowData,
@@ -66,17 +67,19 @@ EMT = (
     EmtRowData(
         subtask="Grasp(Lever)",
         preconditions=("Handempty", "At(Hand,Lever:Hover_pos)"),
-        continuing=("Found(Lever)",),
         add=("Grasped(Lever)",),
         delete=("Handempty", "Positioned(Lever,-)"),
     ),
     EmtRowData(
         subtask="Move_Arm(Lever:Hover_pos,Jig_axis)",
         preconditions=(),
-        continuing=("Grasped(Lever)",),
         add=("At(Hand,Jig_axis)",),
         delete=("At(Hand,-)",),
     ),
+)
+SPANS = (
+    ContinuingSpan(condition="Found(Lever)", first=1, last=1),
+    ContinuingSpan(condition="Grasped(Lever)", first=2, last=2),
 )
 ASSIGNMENTS = (
     Assignment(
@@ -136,6 +139,7 @@ EXAMPLES: tuple[Message, ...] = (
         plan=PLAN,
         emt=EMT,
         task_tree=TREE,
+        continuing_spans=SPANS,
     ),
     PlanFailed(
         time_s=0.0,
@@ -266,6 +270,7 @@ EXAMPLES: tuple[Message, ...] = (
         assignments=ASSIGNMENTS,
         reason="dropped(Lever): Find(Lever), Move_Arm(Curr_Loc,Lever:Hover_pos), Grasp(Lever)",
         latency_s=0.002,
+        continuing_spans=SPANS,
     ),
     JobCompleted(time_s=120.5, sender=EXECUTIVE, job="cranfield", makespan_s=120.5),
     JobAborted(time_s=120.5, sender=EXECUTIVE, job="cranfield", reason="the human stopped it"),

@@ -26,14 +26,13 @@ def test_plan_json_is_one_object_with_plan_emt_and_tree() -> None:
     proc = run("plan", "examples/cranfield", "--format", "json")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
-    assert set(out) == {"goal", "planner", "plan", "emt", "task_tree"}
+    assert set(out) == {"goal", "planner", "plan", "emt", "continuing_spans", "task_tree"}
     assert out["goal"] == "Assembled(Benchmark)" and out["planner"] == "goalstack"
     assert out["plan"] == (CRANFIELD_SEED / "expected-plan-assembled.txt").read_text().split()
     assert len(out["emt"]) == 119
     assert out["emt"][2] == {
         "subtask": "Grasp(Casing1)",
         "preconditions": ["Handempty", "Found(Casing1)", "At(Hand,Casing1:Hover_pos)"],
-        "continuing": [],
         "add": ["Grasped(Casing1)"],
         "delete": ["Handempty", "Inserted(Casing1,-)", "Positioned(Casing1,-)"],
     }
@@ -43,6 +42,35 @@ def test_plan_json_is_one_object_with_plan_emt_and_tree() -> None:
         "name": "Find(Casing1) + Move_Arm(Curr_Loc,Casing1:Hover_pos)",
         "elements": ["Find(Casing1)", "Move_Arm(Curr_Loc,Casing1:Hover_pos)"],
     }
+
+
+def _rows_from_spans(spans: list[dict[str, object]], n: int) -> list[list[object]]:
+    """Each row's continuing conditions from the spans: those covering it, newest first."""
+    rows: list[list[tuple[int, int, object]]] = [[] for _ in range(n)]
+    for order, s in enumerate(spans):
+        for k in range(int(s["from"]) - 1, int(s["to"])):  # type: ignore[call-overload]
+            rows[k].append((-int(s["from"]), order, s["condition"]))  # type: ignore[call-overload]
+    return [[c for _, _, c in sorted(r)] for r in rows]
+
+
+@pytest.mark.parametrize("example", ["cranfield", "pin-kitting"])
+def test_continuing_spans_give_every_row_of_the_emt(example: str) -> None:
+    """The JSON EMT names each continuing condition once, with the plan numbers of its first
+    and last row; the per-row lists --emt-rows adds (and Appendix C shows) follow from them."""
+    spans = run("plan", f"examples/{example}", "--format", "json")
+    rows = run("plan", f"examples/{example}", "--format", "json", "--emt-rows")
+    assert spans.returncode == rows.returncode == 0, spans.stderr + rows.stderr
+    compact, full = json.loads(spans.stdout), json.loads(rows.stdout)
+    assert compact["continuing_spans"] == full["continuing_spans"]
+    assert all("continuing" not in r for r in compact["emt"])
+    derived = _rows_from_spans(compact["continuing_spans"], len(compact["emt"]))
+    assert derived == [r["continuing"] for r in full["emt"]]
+    assert [{k: v for k, v in r.items() if k != "continuing"} for r in full["emt"]] == (
+        compact["emt"]
+    )
+    conditions = [s["condition"] for s in compact["continuing_spans"]]
+    total = sum(len(r["continuing"]) for r in full["emt"])
+    assert len(conditions) < total  # once each, not once per row
 
 
 def test_plan_text_like_appendix_b(capsys: pytest.CaptureFixture[str]) -> None:

@@ -115,3 +115,18 @@ def test_linear_build_equals_the_definition(plan: list[PlanStep]) -> None:
         expected = brute_force_continuing(plan, k)
         assert list(row.continuing) == expected
         assert list(emt.continuing(k)) == expected  # random access agrees with the sweep
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(steps, max_size=12))
+def test_the_continuing_spans_are_the_rows_each_condition_continues_in(
+    plan: list[PlanStep],
+) -> None:
+    emt = build_emt(plan)
+    rows = [row.continuing for row in emt]
+    spans = emt.continuing_spans()
+    for k, row in enumerate(rows):
+        covering = [s for s in spans if k in s.rows]
+        assert sorted(map(str, row)) == sorted(str(s.condition) for s in covering)
+    assert sum(len(s.rows) for s in spans) == sum(len(r) for r in rows)
+    assert all(s.rows for s in spans)

@@ -10,7 +10,13 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from symbiont.allocation.allocator import Allocation
-from symbiont.bus.messages import Assignment, EmtRowData, SubtaskData, TaskTreeData
+from symbiont.bus.messages import (
+    Assignment,
+    ContinuingSpan,
+    EmtRowData,
+    SubtaskData,
+    TaskTreeData,
+)
 from symbiont.language.lexer import Source
 from symbiont.language.parser import parse_goal, parse_state
 from symbiont.language.terms import Condition, Operator
@@ -24,15 +30,23 @@ def strings(conditions: Iterable[Condition]) -> tuple[str, ...]:
 
 
 def emt_data(emt: ExecutionMonitoringTable) -> tuple[EmtRowData, ...]:
+    """The EMT's rows without their continuing conditions (``spans_data`` carries those)."""
     return tuple(
         EmtRowData(
-            subtask=str(r.subtask),
-            preconditions=strings(r.preconditions),
-            continuing=strings(r.continuing),
-            add=strings(r.add_list),
-            delete=strings(r.delete_list),
+            subtask=str(s.name),
+            preconditions=strings(s.preconditions),
+            add=strings(s.add_list),
+            delete=strings(s.delete_list),
         )
-        for r in emt
+        for s in emt.steps
+    )
+
+
+def spans_data(emt: ExecutionMonitoringTable) -> tuple[ContinuingSpan, ...]:
+    """Each continuing condition of the EMT once, with its first and last plan number."""
+    return tuple(
+        ContinuingSpan(condition=str(s.condition), first=s.rows[0] + 1, last=s.rows[-1] + 1)
+        for s in emt.continuing_spans()
     )
 
 

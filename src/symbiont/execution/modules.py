@@ -38,6 +38,7 @@ from symbiont.execution.convert import (
     assignments_data,
     conditions_from,
     emt_data,
+    spans_data,
     tree_data,
     tree_from_data,
 )
@@ -79,13 +80,15 @@ class JobPlannerModule:
                 time_s=now, sender=JOB_PLANNER, correlation_id=cid, reason=result.reason
             )
         tree = build_task_tree(self.job.name, result.steps, self.job.groupings)
+        emt = build_emt(result.steps)
         return PlanReady(
             time_s=now,
             sender=JOB_PLANNER,
             correlation_id=cid,
             plan=result.plan,
-            emt=emt_data(build_emt(result.steps)),
+            emt=emt_data(emt),
             task_tree=tree_data(tree),
+            continuing_spans=spans_data(emt),
         )
 
 

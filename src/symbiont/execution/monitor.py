@@ -66,7 +66,7 @@ from symbiont.bus.messages import (
     WorldModelUpdated,
 )
 from symbiont.execution.cell import Scheduler
-from symbiont.execution.convert import emt_data, tree_data
+from symbiont.execution.convert import emt_data, spans_data, tree_data
 from symbiont.job import Job
 from symbiont.language.terms import Condition
 from symbiont.monitoring.diagnosis import SensorFault, diagnose
@@ -180,9 +180,10 @@ class AutomatedMonitor:
             dict.fromkeys(c for st in self.steps for c in (*st.preconditions, *st.add_list))
         )
         self.continuing_of = {}
+        continuing = [row.continuing for row in emt]  # the per-row view, in one sweep
         for s in self.subtasks:
             first = self.first_step[s.id]
-            rows = [emt.continuing(first + k) for k in range(len(s.elements))]
+            rows = continuing[first : first + len(s.elements)]
             common = set.intersection(*(set(r) for r in rows)) if rows else set()
             self.continuing_of[s.id] = (
                 [c for c in rows[0] if c in common and self._monitorable(c)] if rows else []
@@ -528,15 +529,17 @@ class AutomatedMonitor:
     ) -> None:
         self._adopt(tree, steps)
         self.running = None
+        emt = build_emt(steps)
         self.bus.publish(
             PlanRevised(
                 time_s=self.clock.now(),
                 sender=AUTOMATED_MONITOR,
                 kind=kind,
                 plan=tuple(str(s.name) for s in steps),
-                emt=emt_data(build_emt(steps)),
+                emt=emt_data(emt),
                 task_tree=tree_data(tree),
                 assignments=proposal.assignments,
+                continuing_spans=spans_data(emt),
                 reason=incident.recovery,
                 latency_s=incident.latency_s,
             )

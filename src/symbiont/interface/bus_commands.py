@@ -32,4 +32,3 @@ def run_schema(args: argparse.Namespace) -> int:
         with open(args.output, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
     return 0
-

@@ -89,6 +89,12 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         plan.add_argument("--format", choices=("text", "json"), default="text")
         plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
         plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
+        plan.add_argument(
+            "--emt-rows",
+            action="store_true",
+            help="JSON: each EMT row lists its continuing conditions too (beside"
+            " continuing_spans; quadratic in plan length)",
+        )
         plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
         plan.add_argument(
             "--time-limit", type=float, metavar="SECONDS", help="stop planning after this long"
@@ -200,7 +206,7 @@ def _plan(args: argparse.Namespace) -> int:
     if args.format == "json":
         import json
 
-        text = json.dumps(render.plan_json(result, emt, tree), indent=1) + "\n"
+        text = json.dumps(render.plan_json(result, emt, tree, args.emt_rows), indent=1) + "\n"
     else:
         parts = [render.plan_text(result)]
         if args.emt:

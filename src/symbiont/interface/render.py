@@ -131,16 +131,37 @@ def coverage_text(coverage: MonitoringCoverage, per_row: bool = False, width: in
     return "\n".join([*lines, coverage_total_line(coverage)]) + "\n"
 
 
-def emt_json(emt: ExecutionMonitoringTable) -> list[dict[str, Any]]:
+def emt_json(emt: ExecutionMonitoringTable, rows: bool = False) -> list[dict[str, Any]]:
+    """One object per row; the continuing conditions are in ``continuing_spans_json``, and
+    also in each row with ``rows`` (``--emt-rows``: quadratic in plan length)."""
+    if rows:
+        return [
+            {
+                "subtask": str(r.subtask),
+                "preconditions": [str(c) for c in r.preconditions],
+                "continuing": [str(c) for c in r.continuing],
+                "add": [str(c) for c in r.add_list],
+                "delete": [str(c) for c in r.delete_list],
+            }
+            for r in emt
+        ]
     return [
         {
-            "subtask": str(r.subtask),
-            "preconditions": [str(c) for c in r.preconditions],
-            "continuing": [str(c) for c in r.continuing],
-            "add": [str(c) for c in r.add_list],
-            "delete": [str(c) for c in r.delete_list],
+            "subtask": str(s.name),
+            "preconditions": [str(c) for c in s.preconditions],
+            "add": [str(c) for c in s.add_list],
+            "delete": [str(c) for c in s.delete_list],
         }
-        for r in emt
+        for s in emt.steps
+    ]
+
+
+def continuing_spans_json(emt: ExecutionMonitoringTable) -> list[dict[str, Any]]:
+    """Each CONTINUING CONDITION once with the plan numbers of its first and last row
+    (1-based, inclusive), in the order of the step that added it: linear in plan length."""
+    return [
+        {"condition": str(s.condition), "from": s.rows[0] + 1, "to": s.rows[-1] + 1}
+        for s in emt.continuing_spans()
     ]
 
 
@@ -154,12 +175,15 @@ def tree_json(tree: TaskTree) -> dict[str, Any]:
     }
 
 
-def plan_json(result: PlanResult, emt: ExecutionMonitoringTable, tree: TaskTree) -> dict[str, Any]:
-    """The one JSON object of ``symbiont plan --format json``."""
+def plan_json(
+    result: PlanResult, emt: ExecutionMonitoringTable, tree: TaskTree, emt_rows: bool = False
+) -> dict[str, Any]:
+    """The one JSON object of ``symbiont plan --format json`` (``emt_rows``: ``--emt-rows``)."""
     return {
         "goal": str(result.goal),
         "planner": result.planner,
         "plan": list(result.plan),
-        "emt": emt_json(emt),
+        "emt": emt_json(emt, rows=emt_rows),
+        "continuing_spans": continuing_spans_json(emt),
         "task_tree": tree_json(tree),
     }

@@ -47,6 +47,11 @@ class Span:
     added_by: int
     until: int
 
+    @property
+    def rows(self) -> range:
+        """The rows (0-based) in which the condition is a continuing condition; may be empty."""
+        return range(self.added_by + 1, self.until)
+
 
 @dataclass(frozen=True, slots=True)
 class ExecutionMonitoringTable:
@@ -58,6 +63,12 @@ class ExecutionMonitoringTable:
 
     def __len__(self) -> int:
         return len(self.steps)
+
+    def continuing_spans(self) -> tuple[Span, ...]:
+        """The spans that continue in at least one row: each continuing condition once, with
+        its rows -- the linear form of the table's CONTINUING CONDITIONS column, which
+        ``continuing`` and iteration expand row by row."""
+        return tuple(s for s in self.spans if s.until > s.added_by + 1)
 
     def continuing(self, k: int) -> tuple[Condition, ...]:
         """The continuing conditions of row ``k`` (0-based), newest first."""

@@ -116,6 +116,7 @@ from symbiont.bus.messages.monitoring import (
     SensorReading,
 )
 from symbiont.bus.messages.planning import (
+    ContinuingSpan,
     EmtRowData,
     GoalGiven,
     PlanFailed,
@@ -176,6 +177,7 @@ __all__ = [
     "PlanRevised",
     "Reading",
     "SensorReading",
+    "ContinuingSpan",
     "EmtRowData",
     "GoalGiven",
     "PlanFailed",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from symbiont.bus.messages.allocation import Assignment
 from symbiont.bus.messages.base import Message, Record, Reply, Request, require
-from symbiont.bus.messages.planning import EmtRowData, TaskTreeData
+from symbiont.bus.messages.planning import ContinuingSpan, EmtRowData, TaskTreeData
 
 DECISIONS = ("ignore", "reallocate", "replan")
 """The human's answers to a suspected problem (3.2.1, 3.2.2)."""
@@ -127,3 +127,4 @@ class PlanRevised(Message, frozen=True, kw_only=True):
     assignments: tuple[Assignment, ...]
     reason: str = ""
     latency_s: float = 0.0
+    continuing_spans: tuple[ContinuingSpan, ...] = ()

@@ -6,13 +6,23 @@ from symbiont.bus.messages.base import Record, Reply, Request
 
 
 class EmtRowData(Record, frozen=True):
-    """One row of the Execution Monitoring Table (2.3.3) as canonical condition strings."""
+    """One row of the Execution Monitoring Table (2.3.3) as canonical condition strings; its
+    CONTINUING CONDITIONS travel once per condition, as ``ContinuingSpan``s beside the rows."""
 
     subtask: str
     preconditions: tuple[str, ...]
-    continuing: tuple[str, ...]
     add: tuple[str, ...]
     delete: tuple[str, ...]
+
+
+class ContinuingSpan(Record, frozen=True):
+    """A CONTINUING CONDITION of the EMT (3.2.1) and the rows it continues in: plan numbers
+    ``first`` to ``last`` (1-based, inclusive) of the plan it comes with. Row k's continuing
+    conditions are the spans covering k, newest (greatest ``first``) first."""
+
+    condition: str
+    first: int
+    last: int
 
 
 class SubtaskData(Record, frozen=True):
@@ -58,12 +68,14 @@ class PlanReady(Reply, frozen=True, kw_only=True):
     """Job Planner -> requester (and every subscriber): the job plan, its EMT and task tree.
 
     ``plan`` is the list of actions t_1..t_n (2.3); ``emt`` one row per action (2.3.3), which
-    the Automated Monitor keeps; ``task_tree`` what the DTA allocates (2.3.8).
+    the Automated Monitor keeps, its continuing conditions once each in ``continuing_spans``;
+    ``task_tree`` what the DTA allocates (2.3.8).
     """
 
     plan: tuple[str, ...]
     emt: tuple[EmtRowData, ...]
     task_tree: TaskTreeData
+    continuing_spans: tuple[ContinuingSpan, ...] = ()
 
 
 class PlanFailed(Reply, frozen=True, kw_only=True):
