@@ -88,3 +88,7 @@ PLANNERS = PlannerRegistry(
     }
 )
 """Every planner by its ``name``; the CLI's ``--planner`` choices are ``sorted(PLANNERS)``."""
+
+DEFAULT_SECONDS: dict[str, float] = {"optimal": 60.0, "fd-optimal": 60.0}
+"""``symbiont plan``'s default ``--time-limit`` for planners that may search for a long time
+(an optimal plan of a 17-part job is beyond both); the others have none."""

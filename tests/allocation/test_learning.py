@@ -136,9 +136,7 @@ def test_expected_observations_move_monotonically_to_the_truth(
 ) -> None:
     """Observations at their expectation (each attempt the true mean, ``tries`` attempts per
     success, so p = 1/tries) bring the estimates closer at every step, and to the truth."""
-    learner = Learner(
-        resources(resource("robot", {"Insert": cap(prior_mean, prior_p)})), strength
-    )
+    learner = Learner(resources(resource("robot", {"Insert": cap(prior_mean, prior_p)})), strength)
     true_mean, true_p = prior_mean * slower, 1 / tries
     errors = []
     for _ in range(1000):

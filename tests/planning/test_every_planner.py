@@ -2,7 +2,7 @@
 
 Where a planner cannot finish an example that is said explicitly: the faithful goal stack stops
 where 2.3.4 would backtrack (Sussman, blocksworld), and optimal A* cannot prove a 119-step
-Cranfield plan optimal within seconds (issue 3 calls that a stretch goal).
+Cranfield plan optimal within a few expansions (issue 3 calls that a stretch goal).
 """
 
 from __future__ import annotations
@@ -41,8 +41,9 @@ def test_the_examples_are_all_here() -> None:
 @pytest.mark.parametrize("planner", LOCAL)
 def test_every_plan_validates(planner: str, example: str) -> None:
     job = load_example(example)
-    seconds = 2.0 if (planner, example) in EXPECTED_FAILURES else 60.0
-    result = PLANNERS[planner].plan(job.problem, Limits(max_seconds=seconds))
+    # bounded by expansions, never by the clock (a loaded machine must not fail it)
+    expansions = 3 if (planner, example) in EXPECTED_FAILURES else 200_000
+    result = PLANNERS[planner].plan(job.problem, Limits(max_iterations=expansions))
     expected = EXPECTED_FAILURES.get((planner, example))
     if expected is not None:
         assert result.status is expected, result.reason

@@ -97,7 +97,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         )
         plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
         plan.add_argument(
-            "--time-limit", type=float, metavar="SECONDS", help="stop planning after this long"
+            "--time-limit",
+            type=float,
+            metavar="SECONDS",
+            help="stop planning after this long (0: no limit; default: none, 60 s for optimal"
+            " and fd-optimal)",
         )
         plan.add_argument(
             "--max-iterations", type=int, metavar="N", help="goal-stack cycles or search expansions"
@@ -187,17 +191,26 @@ def _mode_for(output: Path) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     from symbiont.interface import render
+    from symbiont.interface.progress import ProgressLine
+    from symbiont.planners import DEFAULT_SECONDS
     from symbiont.planning.emt import build_emt
     from symbiont.planning.problem import Limits
     from symbiont.planning.task_tree import build_task_tree
 
     job = job_from_args(args)
     defaults = Limits()
+    seconds = args.time_limit if args.time_limit is not None else DEFAULT_SECONDS.get(args.planner)
+    progress = ProgressLine.for_stream(sys.stderr)
     limits = Limits(
         max_iterations=args.max_iterations or defaults.max_iterations,
-        max_seconds=args.time_limit,
+        max_seconds=seconds or None,  # --time-limit 0: no limit
+        progress=progress,
     )
-    result = PLANNERS[args.planner].plan(job.problem, limits)
+    try:
+        result = PLANNERS[args.planner].plan(job.problem, limits)
+    finally:
+        if progress is not None:
+            progress.close()
     if not result.solved:
         print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
         return ExitCode.NO_PLAN

@@ -19,18 +19,27 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import re
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from symbiont.language.lexer import Source
 from symbiont.pddl.errors import PddlError
 from symbiont.planning.grounding import GroundingError, ground
-from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
+from symbiont.planning.problem import (
+    Limits,
+    PlanningProblem,
+    PlanResult,
+    PlanStatus,
+    SearchProgress,
+)
 
 if TYPE_CHECKING:
     from symbiont.pddl.export import PddlExport
@@ -107,7 +116,7 @@ class FastDownwardPlanner:
                 timeout = limits.max_seconds - (time.perf_counter() - start)
                 if timeout <= 0:
                     return self._timeout(problem, limits.max_seconds)
-            run = _run(command, folder, timeout)
+            run = _run(command, folder, timeout, self._progress(limits, start))
             if run is None:
                 return self._timeout(problem, limits.max_seconds or 0.0)
             code, output = run
@@ -139,6 +148,17 @@ class FastDownwardPlanner:
         steps = tuple(a.step for a in actions if a.step is not None)
         return PlanResult(PlanStatus.SOLVED, self.name, problem.goal, steps)
 
+    def _progress(self, limits: Limits, start: float) -> Callable[[float, int], None] | None:
+        report = limits.progress
+        if report is None:
+            return None
+        name = self.name
+
+        def progress(f_bound: float, expanded: int) -> None:
+            report(SearchProgress(name, expanded, f_bound, time.perf_counter() - start))
+
+        return progress
+
     def _timeout(self, problem: PlanningProblem, seconds: float) -> PlanResult:
         return self._result(problem, PlanStatus.LIMIT, f"gave up after {seconds:g} s (timeout)")
 
@@ -146,23 +166,74 @@ class FastDownwardPlanner:
         return PlanResult(status, self.name, problem.goal, (), reason)
 
 
-def _run(command: list[str], folder: Path, timeout: float | None) -> tuple[int, str] | None:
-    """Exit code and output of ``command`` run in ``folder``; ``None`` when it timed out."""
-    with subprocess.Popen(
-        command,
-        cwd=folder,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # its own process group: the translator and search die with it
-    ) as proc:
+_F_LINE = re.compile(r"^\[?.*?f = (\d+(?:\.\d+)?)\b.*?(\d+) expanded", re.MULTILINE)
+"""Fast Downward's A* line on each new f-bound: ``f = 12, 345 evaluated, 234 expanded, ...``."""
+
+
+def _run(
+    command: list[str],
+    folder: Path,
+    timeout: float | None,
+    progress: Callable[[float, int], None] | None = None,
+) -> tuple[int, str] | None:
+    """Exit code and output of ``command`` run in ``folder``; ``None`` when it timed out.
+
+    Fast Downward runs in a process group of its own (the driver, translator and search), which
+    is killed whatever ends the wait: the timeout, Ctrl-C, SIGTERM or an exception -- no
+    ``downward`` process outlives the call. ``progress(f_bound, expanded)`` is called about
+    once a second from the search's output.
+    """
+    with tempfile.TemporaryFile(mode="w+", encoding="utf-8", errors="replace") as out:
+        proc = subprocess.Popen(
+            command,
+            cwd=folder,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            text=True,
+            start_new_session=True,  # its own process group: Ctrl-C in a terminal reaches us
+        )
+        restore = _raise_on_sigterm()
         try:
-            output, _ = proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.communicate()
-            return None
-        return proc.returncode, output
+            deadline = None if timeout is None else time.monotonic() + timeout
+            while True:
+                wait = 1.0 if deadline is None else min(1.0, deadline - time.monotonic())
+                try:
+                    code = proc.wait(timeout=max(wait, 0.0))
+                    break
+                except subprocess.TimeoutExpired:
+                    if deadline is not None and time.monotonic() >= deadline:
+                        return None
+                    if progress is not None:
+                        out.seek(0)
+                        found = _F_LINE.findall(out.read())
+                        if found:
+                            progress(float(found[-1][0]), int(found[-1][1]))
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+            restore()
+        out.seek(0)
+        return code, out.read()
+
+
+def _raise_on_sigterm() -> Callable[[], None]:
+    """While Fast Downward runs, SIGTERM (by default fatal at once, without ``finally``)
+    raises ``SystemExit(143)`` so its process group is killed first; returns the undo."""
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        return lambda: None  # someone else handles it (and raises, or not)
+
+    def stop(signum: int, frame: object) -> None:
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, stop)
+
+    def undo() -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    return undo
 
 
 FD_PLANNERS: dict[str, FastDownwardPlanner] = {

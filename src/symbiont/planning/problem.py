@@ -8,6 +8,7 @@ five inputs of 2.2; ``PlanResult`` is the outcome, a plan or the reason there is
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -33,6 +34,17 @@ class PlanningProblem:
 
 
 @dataclass(frozen=True, slots=True)
+class SearchProgress:
+    """How far a search has got: what a progress line shows while it runs."""
+
+    planner: str
+    expansions: int
+    f_bound: float
+    """The greatest f = g + h expanded so far (A*: a lower bound on the optimal cost)."""
+    elapsed_s: float
+
+
+@dataclass(frozen=True, slots=True)
 class Limits:
     """Bounds that make every planner terminate."""
 
@@ -42,6 +54,9 @@ class Limits:
     """Deepest goal stack allowed."""
     max_seconds: float | None = None
     """Wall-clock time allowed, or no limit."""
+    progress: Callable[[SearchProgress], None] | None = None
+    """Called about once a second while an optimal search runs (``optimal``, ``fd-optimal``);
+    planning itself never prints."""
 
 
 class PlanStatus(enum.Enum):

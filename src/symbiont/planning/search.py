@@ -36,7 +36,13 @@ from dataclasses import dataclass, field
 
 from symbiont.planning.grounding import GroundAction, GroundingError, GroundTask, ground
 from symbiont.planning.heuristics import INF, Estimate, Goal, RelaxedTask, h_ff, h_lmcut
-from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
+from symbiont.planning.problem import (
+    Limits,
+    PlanningProblem,
+    PlanResult,
+    PlanStatus,
+    SearchProgress,
+)
 
 State = frozenset[int]
 Heuristic = Callable[[RelaxedTask, State], Estimate]
@@ -85,13 +91,21 @@ class Budget:
     limits: Limits
     start: float = field(default_factory=time.perf_counter)
     expanded: int = 0
+    planner: str = ""
+    next_report: float = 1.0
+    """Seconds after ``start`` when ``Limits.progress`` is called next."""
 
-    def exceeded(self) -> str:
+    def exceeded(self, f_bound: float | None = None) -> str:
+        """Why the search must stop now, or ``""``; reports progress with ``f_bound``."""
         if self.expanded > self.limits.max_iterations:
             return f"gave up after {self.limits.max_iterations} expansions"
+        elapsed = time.perf_counter() - self.start
         seconds = self.limits.max_seconds
-        if seconds is not None and time.perf_counter() - self.start > seconds:
+        if seconds is not None and elapsed > seconds:
             return f"gave up after {seconds:g} s ({self.expanded} expansions)"
+        if elapsed >= self.next_report and f_bound is not None and self.limits.progress:
+            self.next_report = elapsed + 1.0
+            self.limits.progress(SearchProgress(self.planner, self.expanded, f_bound, elapsed))
         return ""
 
 
@@ -192,15 +206,17 @@ def astar(
     counter = itertools.count()
     open_list = [(h0, h0, next(counter), init)]
     closed: set[State] = set()
+    f_bound = h0
     while open_list:
-        _, _, _, s = heapq.heappop(open_list)
+        f, _, _, s = heapq.heappop(open_list)
         if s in closed:
             continue
         if holds(goal, s):
             return Outcome(_path(parents, s))
         closed.add(s)
         budget.expanded += 1
-        reason = budget.exceeded()
+        f_bound = max(f_bound, f)
+        reason = budget.exceeded(f_bound)
         if reason:
             return Outcome(None, reason, limit=True)
         g = g_best[s]
@@ -373,7 +389,7 @@ class OptimalPlanner:
         self.heuristic = heuristic
 
     def plan(self, problem: PlanningProblem, limits: Limits | None = None) -> PlanResult:
-        budget = Budget(limits or Limits())
+        budget = Budget(limits or Limits(), planner=self.name)
         task = _ground(self.name, problem)
         if isinstance(task, PlanResult):
             return task
