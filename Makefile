@@ -33,6 +33,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/planners.py
 	$(BIN)/python benchmarks/monitoring.py
 	$(BIN)/python benchmarks/recovery.py
+	$(BIN)/python benchmarks/startup.py
+	$(BIN)/python benchmarks/emt_scaling.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache
