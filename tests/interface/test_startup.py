@@ -70,3 +70,20 @@ def test_a_command_built_alone_parses_as_in_the_whole_parser() -> None:
         sub_whole = whole._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
         sub_alone = alone._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
         assert sub_alone.format_help() == sub_whole.format_help(), command
+
+
+def test_version_prints_the_version_and_loads_no_command_module() -> None:
+    import symbiont
+
+    done = subprocess.run(
+        [sys.executable, "-m", "symbiont", "--version"], capture_output=True, text=True, cwd=REPO
+    )
+    assert (done.returncode, done.stdout) == (0, f"symbiont {symbiont.__version__}\n")
+    code = (
+        "import contextlib, io\nfrom symbiont.interface.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "    main(['--version'])"
+    )
+    loaded = _loaded(code)
+    assert not _heavy(loaded)
+    assert not {m for m in loaded if m.startswith(("symbiont.planning", "symbiont.language"))}

@@ -78,7 +78,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     def arguments(name: str) -> bool:
         return command is None or command == name
 
+    from symbiont import __version__
+
     parser = _Parser(prog="symbiont", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"symbiont {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     if wanted("plan"):
