@@ -87,6 +87,26 @@ class Bus(Protocol):
         ...
 
 
+class Transport(Bus, Protocol):
+    """A bus as the run loop drives it: deliver what has been sent, then say so.
+
+    ``InProcessBus`` and ``symbiont.bus.zenoh.ZenohBus`` are transports; a module sees only
+    the ``Bus`` part.
+    """
+
+    def run_until_idle(self, limit: int | None = None) -> int:
+        """Deliver every message sent so far (and what handlers send meanwhile)."""
+        ...
+
+    def wait(self, timeout: float) -> bool:
+        """Wait up to ``timeout`` seconds for a message from elsewhere; whether one came."""
+        ...
+
+    def describe(self) -> str:
+        """The transport in a line, for the run's header (``RunStarted.transport``)."""
+        ...
+
+
 class InProcessBus:
     """The embedded bus: one queue, delivered in order on the caller's thread."""
 
@@ -199,6 +219,22 @@ class InProcessBus:
             self.step()
             delivered += 1
         return delivered
+
+    def wait(self, timeout: float) -> bool:
+        """Nothing comes from elsewhere to an in-process bus: ``False`` at once."""
+        return bool(self._queue)
+
+    def describe(self) -> str:
+        return "in-process"
+
+    def close(self) -> None:
+        """Nothing to release; here so that every transport closes alike."""
+
+    def __enter__(self) -> InProcessBus:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
     def _send(self, message: Message) -> None:
         for sink in self._sinks:

@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from symbiont.allocation.resources import Capability, Resource
-from symbiont.bus.bus import InProcessBus
+from symbiont.bus.bus import Bus, Transport
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import Dispatch, SubtaskCompleted, SubtaskInterrupted, SubtaskStarted
 from symbiont.language.terms import Condition
@@ -32,7 +32,7 @@ from symbiont.planning.world import WorldModel
 class Scheduler:
     """Timed callbacks over one clock; the bus is drained before each next event."""
 
-    def __init__(self, clock: Clock, bus: InProcessBus) -> None:
+    def __init__(self, clock: Clock, bus: Transport) -> None:
         self.clock = clock
         self.bus = bus
         self._queue: list[tuple[float, int, Callable[[], None]]] = []
@@ -113,7 +113,7 @@ class SimulatedResource:
     def __init__(
         self,
         resource: Resource,
-        bus: InProcessBus,
+        bus: Bus,
         scheduler: Scheduler,
         rng: random.Random,
         on_done: Callable[[Dispatch], None],

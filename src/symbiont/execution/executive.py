@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from symbiont.bus.bus import InProcessBus
+from symbiont.bus.bus import Bus
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import (
     EXECUTIVE,
@@ -70,7 +70,7 @@ class Executive:
 
     def __init__(
         self,
-        bus: InProcessBus,
+        bus: Bus,
         clock: Clock,
         scheduler: Scheduler,
         job: Job,

@@ -14,7 +14,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from symbiont import __version__
-from symbiont.bus.messages import EXECUTIVE, JobFileData, OptionData, RunStarted
+from symbiont.bus.messages import EXECUTIVE, JobFileData, OptionData, ProcessData, RunStarted
 from symbiont.job import Job, input_files
 
 
@@ -50,6 +50,8 @@ def run_started(
     started: datetime | None = None,
     time_s: float = 0.0,
     run_id: str = "",
+    transport: str = "in-process",
+    processes: Iterable[ProcessData] = (),
 ) -> RunStarted:
     """The header of a run of ``job``; ``started`` is the wall-clock start (now)."""
     when = (started or datetime.now(UTC)).astimezone(UTC)
@@ -66,6 +68,8 @@ def run_started(
         options=tuple(OptionData(k, _text(v)) for k, v in options.items()),
         monitored=monitored,
         run_id=run_id,
+        transport=transport,
+        processes=tuple(processes),
     )
 
 

@@ -12,7 +12,7 @@ from symbiont.allocation.allocator import Allocation, allocate, reallocate
 from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.policies import DEFAULT_POLICY
 from symbiont.allocation.resources import Resources
-from symbiont.bus.bus import InProcessBus
+from symbiont.bus.bus import Bus
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import (
     DYNAMIC_TASK_ALLOCATOR,
@@ -58,7 +58,7 @@ class JobPlannerModule:
       replies PlanReady(plan, EMT, task tree), or PlanFailed(reason)
     """
 
-    def __init__(self, bus: InProcessBus, clock: Clock, job: Job, limits: Limits) -> None:
+    def __init__(self, bus: Bus, clock: Clock, job: Job, limits: Limits) -> None:
         self.bus, self.clock, self.job, self.limits = bus, clock, job, limits
         bus.respond(PlanRequested, self.plan)
 
@@ -109,7 +109,7 @@ class AllocatorModule:
 
     def __init__(
         self,
-        bus: InProcessBus,
+        bus: Bus,
         clock: Clock,
         resources: Resources | Callable[[], Resources],
         policy: str,
@@ -201,7 +201,7 @@ class HumanInterface:
     """
 
     def __init__(
-        self, bus: InProcessBus, clock: Clock, approver: Approver, decider: Decider | None = None
+        self, bus: Bus, clock: Clock, approver: Approver, decider: Decider | None = None
     ) -> None:
         self.bus, self.clock, self.approver = bus, clock, approver
         self.decider = decider or (lambda request: "replan")

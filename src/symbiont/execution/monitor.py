@@ -39,7 +39,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 from symbiont.allocation.learning import Observation, cut_short, observation_of
-from symbiont.bus.bus import InProcessBus
+from symbiont.bus.bus import Bus
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import (
     AUTOMATED_MONITOR,
@@ -127,7 +127,7 @@ class AutomatedMonitor:
 
     def __init__(
         self,
-        bus: InProcessBus,
+        bus: Bus,
         clock: Clock,
         scheduler: Scheduler,
         job: Job,

@@ -17,7 +17,9 @@ estimates the DTA sees, so that learning can be tested.
 
 from __future__ import annotations
 
+import os
 import random
+import socket
 import uuid
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
@@ -27,7 +29,7 @@ from pathlib import Path
 from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.learning import Learner, Observation, observation_of
 from symbiont.allocation.resources import Resources
-from symbiont.bus.bus import InProcessBus
+from symbiont.bus.bus import Bus, InProcessBus, Transport
 from symbiont.bus.clock import Clock, VirtualClock
 from symbiont.bus.log import EventLog
 from symbiont.bus.messages import (
@@ -37,6 +39,7 @@ from symbiont.bus.messages import (
     JobCompleted,
     Message,
     PlanReady,
+    ProcessData,
     SubtaskCompleted,
     SubtaskInterrupted,
     SubtaskStarted,
@@ -66,6 +69,10 @@ from symbiont.planning.task_tree import TaskTree
 from symbiont.planning.unify import Unifier
 from symbiont.planning.world import WorldModel, satisfy
 from symbiont.recovery.fixes import PlanFixes
+
+MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
+"""The modules of a run that ``symbiont serve`` can also run alone, as they announce
+themselves (``monitor`` too, when the Automated Monitor watches the run)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -212,6 +219,7 @@ def run_job(
     explorer: Explorer | None = None,
     truth: Resources | None = None,
     run_id: str | None = None,
+    bus: Transport | None = None,
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell.
 
@@ -221,9 +229,16 @@ def run_job(
     header, ``RunStarted``, the first message sent and the first line of the event log.
     ``learner``, ``explorer`` and ``truth``: see the module's docstring; ``run_id`` names
     the run in its observations and its header (default: the event log's name, or a fresh
-    one without a log)."""
+    one without a log). ``bus`` is the transport the modules talk on (an ``InProcessBus`` if
+    none: a ``ZenohBus`` runs them all on Zenoh in this process, each announced by its module
+    name)."""
     clock = clock or VirtualClock()
-    bus = InProcessBus()
+    bus = bus if bus is not None else InProcessBus()
+    modules = (*MODULES, *(("monitor",) if monitoring is not None else ()))
+    announce = getattr(bus, "announce", None)
+    if announce is not None:
+        for module in modules:
+            announce(module)
     recorder = _Recorder()
     bus.add_sink(recorder)
     started = datetime.now(UTC)
@@ -248,6 +263,8 @@ def run_job(
         started=started,
         time_s=clock.now(),
         run_id=run_id,
+        transport=bus.describe(),
+        processes=(ProcessData(os.getpid(), modules, socket.gethostname()),),
     )
     bus.publish(header)
     scheduler = Scheduler(clock, bus)
@@ -373,7 +390,7 @@ def _learning(
     return learn
 
 
-def _observe_completions(bus: InProcessBus, learn: Callable[[Observation, Message], None]) -> None:
+def _observe_completions(bus: Bus, learn: Callable[[Observation, Message], None]) -> None:
     """Without the Automated Monitor, each completed subtask is observed as it reports."""
     dispatched: dict[int, Dispatch] = {}
 

@@ -42,7 +42,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from symbiont.bus.bus import InProcessBus
+from symbiont.bus.bus import Bus
 from symbiont.bus.messages import (
     DECISIONS,
     Dispatch,
@@ -140,7 +140,7 @@ class FaultInjector:
     def __init__(
         self,
         scenario: Scenario,
-        bus: InProcessBus,
+        bus: Bus,
         scheduler: Scheduler,
         world: SimulatedWorld,
         sensors: object,

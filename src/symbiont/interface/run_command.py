@@ -4,6 +4,7 @@
                      [--realtime SPEED] [--gantt FILE.png] [--report FILE.json] [--runs DIR]
                      [--scenario F] [--decide {ask,script}] [--no-monitor]
                      [--learn FILE] [--no-learning] [--force] [--explore BUDGET] [--truth F]
+                     [--bus {in-process,zenoh}] [--cell NAME] [--listen EP] [--connect EP]
 
 Without ``--approve`` the allocation is shown and the human is asked in the terminal; with
 no terminal to ask, ``--approve`` is required. The Automated Monitor's questions (3.2.1:
@@ -31,6 +32,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from symbiont.interface.bus_args import add_bus_arguments, open_bus
 from symbiont.interface.job_args import add_job_arguments, job_from_args
 
 if TYPE_CHECKING:
@@ -72,6 +74,7 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         " (default: ask without --approve when the scenario scripts no answers, else script)",
     )
     p.add_argument("--no-monitor", action="store_true", help="run without the Automated Monitor")
+    add_bus_arguments(p)
     add_learning_arguments(p)
     p.add_argument(
         "--explore",
@@ -142,8 +145,11 @@ def run_run(args: argparse.Namespace) -> int:
     progress = Progress(console, bool(args.realtime))
     approver = approve_all if args.approve else progress.paused(terminal_approver(console))
     decider = _decider(args, monitoring, console, progress)
+    bus = open_bus(args, job.name)
+    if bus is None:
+        return ExitCode.ENVIRONMENT
     try:
-        with progress:
+        with progress, bus:
             summary = run_job(
                 job,
                 resources,
@@ -161,6 +167,7 @@ def run_run(args: argparse.Namespace) -> int:
                 learner=learner,
                 explorer=explorer,
                 truth=truth,
+                bus=bus,
             )
     finally:
         if state is not None:  # what a run learned is in the log already; the summary of it

@@ -126,11 +126,12 @@ from symbiont.bus.messages.planning import (
     SubtaskData,
     TaskTreeData,
 )
-from symbiont.bus.messages.run import JobFileData, OptionData, RunStarted
+from symbiont.bus.messages.run import JobFileData, OptionData, ProcessData, RunStarted
 
 __all__ = [
     "JobFileData",
     "OptionData",
+    "ProcessData",
     "RunStarted",
     "AllocationApproved",
     "AllocationOverridden",

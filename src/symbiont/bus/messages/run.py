@@ -23,6 +23,14 @@ class OptionData(Record, frozen=True):
     value: str
 
 
+class ProcessData(Record, frozen=True):
+    """One process that took part in a run: its ``pid`` (0 if not known here) and modules."""
+
+    pid: int
+    modules: tuple[str, ...]
+    host: str = ""
+
+
 class RunStarted(Message, frozen=True, kw_only=True):
     """The run itself -> all: the header of a run, the first line of every event log.
 
@@ -35,7 +43,8 @@ class RunStarted(Message, frozen=True, kw_only=True):
     ``monitored``: whether the Automated Monitor watches the run (a sensor model and no
     ``--no-monitor``). ``run_id``: what the run's capability observations name it by (3.1;
     the event log's name without ``.jsonl``, unless the caller gives one), so that a resumed
-    run goes on learning as the same run.
+    run goes on learning as the same run. ``transport``: ``in-process``, or ``zenoh`` with
+    the cell and its endpoints; ``processes``: which process ran which modules (issue 11).
     """
 
     job: str
@@ -48,3 +57,5 @@ class RunStarted(Message, frozen=True, kw_only=True):
     options: tuple[OptionData, ...] = ()
     monitored: bool = False
     run_id: str = ""
+    transport: str = "in-process"
+    processes: tuple[ProcessData, ...] = ()

@@ -1,0 +1,61 @@
+"""The transport options of ``symbiont run`` and ``symbiont serve`` (issue 11, Section 4).
+
+    --bus {in-process,zenoh}   the modules on one in-process bus (default), or on Zenoh
+    --cell NAME                the cell's key prefix, ``symbiont/NAME/...`` (default: the job's)
+    --listen ENDPOINT          where this process listens (default tcp/127.0.0.1:7447)
+    --connect ENDPOINT         a Zenoh peer or router to connect to (repeatable)
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from typing import Any
+
+
+def add_bus_arguments(p: argparse.ArgumentParser, default: str = "in-process") -> None:
+    p.add_argument(
+        "--bus",
+        choices=("in-process", "zenoh"),
+        default=default,
+        help="the modules' transport: one in-process bus, or Zenoh (across processes)",
+    )
+    p.add_argument("--cell", help="the cell's name in the key expressions (default: the job's)")
+    p.add_argument(
+        "--listen",
+        action="append",
+        metavar="ENDPOINT",
+        help="Zenoh endpoint to listen on (default tcp/127.0.0.1:7447; repeatable)",
+    )
+    p.add_argument(
+        "--connect",
+        action="append",
+        metavar="ENDPOINT",
+        help="Zenoh endpoint to connect to (repeatable); with it nothing listens unless --listen",
+    )
+
+
+def cell_name(args: argparse.Namespace, job: str) -> str:
+    """``--cell``, or the job's name made into one key chunk."""
+    return args.cell or re.sub(r"[^A-Za-z0-9_.-]+", "_", job).strip("._") or "cell"
+
+
+def open_bus(args: argparse.Namespace, job: str) -> Any:
+    """The transport the options ask for; ``None`` (after saying why) if it cannot open.
+
+    The result is a context manager that closes the transport.
+    """
+    if args.bus != "zenoh":
+        from symbiont.bus.bus import InProcessBus
+
+        return InProcessBus()
+    from symbiont.bus.errors import BusError
+    from symbiont.bus.zenoh import DEFAULT_ENDPOINT, ZenohBus
+
+    listen = args.listen or ([] if args.connect else [DEFAULT_ENDPOINT])
+    try:
+        return ZenohBus(cell_name(args, job), listen=listen, connect=args.connect or [])
+    except BusError as e:
+        print(f"symbiont: {e}", file=sys.stderr)
+        return None
