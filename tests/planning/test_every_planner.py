@@ -42,9 +42,9 @@ def test_the_examples_are_all_here() -> None:
 def test_every_plan_validates(planner: str, example: str) -> None:
     job = load_example(example)
     # bounded by expansions, never by the clock (a loaded machine must not fail it)
-    expansions = 3 if (planner, example) in EXPECTED_FAILURES else 200_000
-    result = PLANNERS[planner].plan(job.problem, Limits(max_iterations=expansions))
     expected = EXPECTED_FAILURES.get((planner, example))
+    expansions = 3 if expected is PlanStatus.LIMIT else 200_000
+    result = PLANNERS[planner].plan(job.problem, Limits(max_iterations=expansions))
     if expected is not None:
         assert result.status is expected, result.reason
         return

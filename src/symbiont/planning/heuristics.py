@@ -177,12 +177,17 @@ def h_ff(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
 
 
 def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
-    """LM-cut: the sum of the costs of disjunctive action landmarks found by h_max cuts."""
+    """LM-cut: the sum of the costs of disjunctive action landmarks found by h_max cuts.
+
+    As Fast Downward's ``lmcut``: one full h_max exploration, then after each cut only the
+    atoms whose h_max falls with the cut actions' reduced costs are updated (h_max can only
+    fall), instead of exploring again from the state.
+    """
     costs = relaxed.cost[:]
+    hmax, pcf, chosen_by = _hmax_pcf(relaxed, state, costs)
     total = 0.0
     target = relaxed.goal[0]
     while True:
-        hmax, pcf, chosen_by = _hmax_pcf(relaxed, state, costs)
         g = hmax[target]
         if g == INF:
             return Estimate(INF)
@@ -192,20 +197,24 @@ def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
         if not cut:
             return Estimate(total)
         m = min(costs[a] for a in cut)
+        if m <= 0:  # a zero-cost landmark adds nothing (and would never end)
+            return Estimate(total)
         total += m
         for a in cut:
             costs[a] -= m
+        _lower_hmax(relaxed, hmax, pcf, chosen_by, costs, cut)
 
 
 def _hmax_pcf(
     relaxed: RelaxedTask, state: frozenset[int], costs: list[float]
-) -> tuple[list[float], list[int], dict[int, list[int]]]:
-    """h_max under ``costs``; each action's precondition choice (a precondition of greatest
-    h_max: the last one settled), and for each atom the actions that chose it."""
+) -> tuple[list[float], list[int], dict[int, set[int]]]:
+    """h_max under ``costs``; each action's precondition choice function: a precondition of
+    greatest h_max (the last one settled; -1 for an action unreached or with none); and for
+    each atom the actions that chose it."""
     n = relaxed.n_atoms
     hmax = [INF] * n
     pcf = [-1] * len(costs)
-    chosen_by: dict[int, list[int]] = {}  # only the atoms reached: a focus is small
+    chosen_by: dict[int, set[int]] = {}  # only the atoms reached: a focus is small
     unsat = relaxed.pre_count[:]
     pre_of, add = relaxed.pre_of, relaxed.add
     heap: list[tuple[float, int]] = []
@@ -228,23 +237,68 @@ def _hmax_pcf(
         for a in pre_of[p]:
             unsat[a] -= 1
             if unsat[a] == 0:  # p is settled last: its h_max is the greatest
-                pre = relaxed.pre[a]
-                if len(pre) > 1:  # among equals, the first written, as the old order did
-                    p_max = max(pre, key=hmax.__getitem__)
-                else:
-                    p_max = p
-                pcf[a] = p_max
-                users = chosen_by.get(p_max)
+                pcf[a] = p
+                users = chosen_by.get(p)
                 if users is None:
-                    chosen_by[p_max] = [a]
+                    chosen_by[p] = {a}
                 else:
-                    users.append(a)
+                    users.add(a)
                 new = c + costs[a]
                 for q in add[a]:
                     if new < hmax[q]:
                         hmax[q] = new
                         push(heap, (new, q))
     return hmax, pcf, chosen_by
+
+
+def _lower_hmax(
+    relaxed: RelaxedTask,
+    hmax: list[float],
+    pcf: list[int],
+    chosen_by: dict[int, set[int]],
+    costs: list[float],
+    cut: set[int],
+) -> None:
+    """Update ``hmax``, ``pcf`` and ``chosen_by`` in place after the costs of ``cut`` fell:
+    propagate the decreases from the cut actions' effects (Fast Downward's incremental
+    exploration)."""
+    add, pre = relaxed.add, relaxed.pre
+    heap: list[tuple[float, int]] = []
+    for a in cut:
+        s = pcf[a]
+        new = (hmax[s] if s >= 0 else 0.0) + costs[a]
+        for q in add[a]:
+            if new < hmax[q]:
+                hmax[q] = new
+                heap.append((new, q))
+    heapq.heapify(heap)
+    push, pop = heapq.heappush, heapq.heappop
+    while heap:
+        c, p = pop(heap)
+        if c > hmax[p]:
+            continue
+        users = chosen_by.get(p)
+        if not users:
+            continue  # p is no action's greatest precondition: no h_max changes through it
+        for a in list(users):
+            best, supported = p, c
+            for x in pre[a]:
+                hx = hmax[x]
+                if hx > supported:
+                    best, supported = x, hx
+            if best != p:
+                pcf[a] = best
+                users.discard(a)
+                others = chosen_by.get(best)
+                if others is None:
+                    chosen_by[best] = {a}
+                else:
+                    others.add(a)
+            new = supported + costs[a]
+            for q in add[a]:
+                if new < hmax[q]:
+                    hmax[q] = new
+                    push(heap, (new, q))
 
 
 def _goal_zone(relaxed: RelaxedTask, target: int, pcf: list[int], costs: list[float]) -> set[int]:
@@ -263,25 +317,29 @@ def _goal_zone(relaxed: RelaxedTask, target: int, pcf: list[int], costs: list[fl
 
 
 def _cut(
-    relaxed: RelaxedTask, state: frozenset[int], chosen_by: dict[int, list[int]], zone: set[int]
+    relaxed: RelaxedTask, state: frozenset[int], chosen_by: dict[int, set[int]], zone: set[int]
 ) -> set[int]:
-    """Actions entered from before the goal zone with an effect inside it."""
+    """The actions entering the goal zone from the atoms reached before it: from the state,
+    along each action's precondition choice, not through the zone (Fast Downward's cut)."""
     add = relaxed.add
     reached = {p for p in relaxed.pre_atoms if p in state}
     stack = list(reached)
     cut: set[int] = set()
-    acts = list(relaxed.free)
+    acts: Iterable[int] = relaxed.free
+    isdisjoint = zone.isdisjoint
     while True:
         for a in acts:
-            for r in add[a]:
-                if r in zone:
-                    cut.add(a)
-                elif r not in reached:
+            effects = add[a]
+            if not isdisjoint(effects):
+                cut.add(a)
+                continue
+            for r in effects:
+                if r not in reached:
                     reached.add(r)
                     stack.append(r)
         if not stack:
             return cut
-        acts = chosen_by.get(stack.pop(), [])
+        acts = chosen_by.get(stack.pop(), ())
 
 
 def pre_of_any(pre_of: list[list[int]], p: int) -> bool:
