@@ -78,7 +78,8 @@ def test_the_prior_has_the_resources_files_figures() -> None:
 def test_a_certain_prior_stays_certain_until_it_fails() -> None:
     p = CapabilityPosterior.prior(cap(3.0, 1.0, 0.0), 10.0)
     assert p.p_success == pytest.approx(1.0, abs=1e-3) and p.spread_s == 0.0
-    assert p.updated(3.0, 2, 1).p_success < 0.95
+    assert p.updated(3.0, 2, 1).p_success < 0.995  # as 100 attempts, the most a figure claims
+    assert p.updated(30.0, 20, 10).p_success < 0.95
 
 
 @pytest.mark.parametrize("strength", [0.0, 2.0, -1.0, math.inf, math.nan])
@@ -88,14 +89,18 @@ def test_the_prior_strength_is_a_number_of_attempts_above_two(strength: float) -
 
 
 def test_one_failure_moves_a_reliable_resource_by_a_sensible_amount() -> None:
-    """A Place believed 98 % sure, retried once: at the default strength of 10 attempts it is
-    believed 90 % sure, not 81 % (five pseudo-attempts) nor still 98 %."""
+    """A Place believed 98 % sure -- one failure in 50 attempts, so it counts as 50 -- retried
+    once: it is believed 96 % sure, not 81 % (five pseudo-attempts) nor still 98 %; an
+    Insert believed 70 % sure counts as the default 10 attempts and moves further."""
     assert DEFAULT_PRIOR_STRENGTH == 10.0
     p = CapabilityPosterior.prior(cap(3.0, 0.98, 0.4), DEFAULT_PRIOR_STRENGTH)
+    assert (p.success.alpha, p.success.beta) == pytest.approx((49.0, 1.0))
     after = p.updated(3.0, 2, 1)
-    assert after.p_success == pytest.approx(0.9)
+    assert after.p_success == pytest.approx(50 / 52)
     low, high = after.success.interval()
-    assert low < 0.75 and high > 0.98  # and the posterior says how unsure that is
+    assert low < 0.9 and high > 0.98  # and the posterior says how unsure that is
+    insert = CapabilityPosterior.prior(cap(6.0, 0.7, 2.0), DEFAULT_PRIOR_STRENGTH)
+    assert insert.updated(6.0, 2, 1).p_success == pytest.approx(8 / 12)
 
 
 # -- the updates, against the closed forms -----------------------------------------------------

@@ -18,11 +18,14 @@ The Monitor sees a subtask's total time, not each attempt's (3.1): ``a`` attempt
 Normal-Inverse-Gamma takes exactly, with weight ``a`` (``kappa += a``, ``alpha += 1/2``).
 
 **The prior** is the resources file's figure counted as ``strength`` attempts
-(``DEFAULT_PRIOR_STRENGTH``): ``Beta(strength·p, strength·(1-p))``, and ``m = mean_s``,
-``kappa = strength``, ``alpha = strength / 2``, ``beta = spread_s² · (alpha - 1)``, so that the
-prior's mean and spread are the file's. A strength of 10 means one failure in the first two
-attempts moves a ``p_success`` of 0.98 to 0.90 (not to 0.81, as five pseudo-attempts would),
-while tens of attempts outweigh a wrong estimate (see ``docs/decisions.md``).
+(``DEFAULT_PRIOR_STRENGTH``): ``m = mean_s``, ``kappa = strength``, ``alpha = strength / 2``,
+``beta = spread_s² · (alpha - 1)``, and ``Beta(n·p, n·(1-p))`` with ``n`` the ``strength``, or
+as many attempts as the figure itself claims when more: a ``p_success`` of 0.98 says that one
+attempt in 50 fails, so it counts for 50 (``n = 1 / (1 - p)``, at most 100). The prior's
+means are the file's figures; a Beta prior never has fewer than one pseudo-failure unless
+the file says the action (almost) never fails, so a reliable resource is not believed
+certain; one failure in its first two attempts moves a ``p_success`` of 0.98 to 0.96, and
+tens of attempts outweigh a wrong estimate (see ``docs/decisions.md``).
 
 The 95 % credible intervals are the posterior's: of ``p`` the Beta's quantiles, of ``mu`` the
 Student t with ``2·alpha`` degrees of freedom, location ``m`` and scale
@@ -50,6 +53,10 @@ _CERTAIN = 1e-3
 """Pseudo-failures of a prior ``p_success`` of 1: a Beta needs some, and this many leaves
 the prior's mean at 1 to three decimals for any strength of 1 or more."""
 
+_MOST_CLAIMED = 100.0
+"""The most attempts a prior ``p_success`` counts for (a ``p_success`` of 1 claims no failure
+in any number of attempts)."""
+
 _FASTEST = 0.01
 """A drawn mean duration is at least this fraction of the posterior's (a draw from a wide
 posterior can fall below zero; a duration cannot)."""
@@ -57,6 +64,14 @@ posterior can fall below zero; a duration cannot)."""
 
 def _positive(value: float) -> bool:
     return math.isfinite(value) and value > 0
+
+
+def _claimed(p: float, strength: float) -> float:
+    """The attempts a ``p_success`` of ``p`` counts for: ``strength``, or as many as it takes
+    to have seen one failure (one success) at that rate, when more -- 0.98 says one attempt in
+    50 fails, which fewer than 50 attempts cannot show -- up to ``_MOST_CLAIMED``."""
+    rarer = min(p, 1 - p)
+    return min(max(strength, 1 / rarer if rarer > 0 else _MOST_CLAIMED), _MOST_CLAIMED)
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,8 +189,9 @@ class CapabilityPosterior:
             )
         p = capability.p_success
         alpha = strength / 2
+        attempts = _claimed(p, strength)
         return cls(
-            SuccessPosterior(strength * p, max(strength * (1 - p), _CERTAIN)),
+            SuccessPosterior(attempts * p, max(attempts * (1 - p), _CERTAIN)),
             DurationPosterior(
                 capability.mean_s, strength, alpha, capability.spread_s**2 * (alpha - 1)
             ),
