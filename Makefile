@@ -35,6 +35,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/recovery.py
 	$(BIN)/python benchmarks/startup.py
 	$(BIN)/python benchmarks/emt_scaling.py
+	$(BIN)/python benchmarks/learning.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache
