@@ -114,7 +114,8 @@ def run_ours(job: Path, planner: str, timeout: float, work: Path) -> Run:
     cmd += ["--format", "json", "-o", str(out), "--time-limit", str(timeout)]
     status, seconds, peak, last = run_process(cmd, timeout + 5)
     length = len(json.loads(out.read_text())["plan"]) if status == 0 and out.is_file() else None
-    state = "solved" if length is not None else ("timeout" if status is None else "failed")
+    timed_out = status is None or "gave up after" in last  # our own --time-limit
+    state = "solved" if length is not None else ("timeout" if timed_out else "failed")
     return Run(job.name, planner, state, seconds, peak, length, "" if length else last[:120])
 
 
@@ -298,7 +299,7 @@ def pair_ipc(tasks: list[tuple[str, Path, Path]], timeout: float, fd_timeout: fl
 def render_cranfield(console: Console, pairs: list[dict[str, Any]]) -> None:
     table = Table(title="search vs Fast Downward lama-first, whole process (median of repeats)")
     for col in ("instance", "search s", "fd-lama s", "speed-up", "search len", "fd len", "≥ 5×"):
-        table.add_column(col, justify="left" if col == "instance" else "right")
+        table.add_column(col, justify="left" if col == "instance" else "right", no_wrap=True)
     for p in pairs:
         a, b, x = p["search"], p["fd_lama"], p["speedup"]
         met = "" if x is None else ("yes" if x >= 5 and p["no_longer"] else "NO")
@@ -312,7 +313,7 @@ def render_cranfield(console: Console, pairs: list[dict[str, Any]]) -> None:
 def render_ipc(console: Console, pairs: list[dict[str, Any]], fd_timeout: float) -> None:
     table = Table(title="optimal vs Fast Downward A* + LM-cut, whole process")
     for col in ("task", "optimal s", "fd-lmcut s", "ratio", "optimal len", "fd len", "target"):
-        table.add_column(col, justify="left" if col == "task" else "right")
+        table.add_column(col, justify="left" if col == "task" else "right", no_wrap=True)
     for p in pairs:
         a, b, r = p["optimal"], p["fd_lmcut"], p["ratio"]
         ours = f"{a['seconds']:.2f}" if a["status"] == "solved" else a["status"]

@@ -185,6 +185,7 @@ def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
     """
     costs = relaxed.cost[:]
     hmax, pcf, chosen_by = _hmax_pcf(relaxed, state, costs)
+    start = [p for p in relaxed.pre_atoms if p in state]
     total = 0.0
     target = relaxed.goal[0]
     while True:
@@ -193,7 +194,7 @@ def h_lmcut(relaxed: RelaxedTask, state: frozenset[int]) -> Estimate:
             return Estimate(INF)
         if g == 0:
             return Estimate(total)
-        cut = _cut(relaxed, state, chosen_by, _goal_zone(relaxed, target, pcf, costs))
+        cut = _cut(relaxed, start, chosen_by, _goal_zone(relaxed, target, pcf, costs))
         if not cut:
             return Estimate(total)
         m = min(costs[a] for a in cut)
@@ -317,13 +318,14 @@ def _goal_zone(relaxed: RelaxedTask, target: int, pcf: list[int], costs: list[fl
 
 
 def _cut(
-    relaxed: RelaxedTask, state: frozenset[int], chosen_by: dict[int, set[int]], zone: set[int]
+    relaxed: RelaxedTask, start: list[int], chosen_by: dict[int, set[int]], zone: set[int]
 ) -> set[int]:
-    """The actions entering the goal zone from the atoms reached before it: from the state,
-    along each action's precondition choice, not through the zone (Fast Downward's cut)."""
+    """The actions entering the goal zone from the atoms reached before it: from the state's
+    atoms ``start``, along each action's precondition choice, not through the zone (Fast
+    Downward's cut)."""
     add = relaxed.add
-    reached = {p for p in relaxed.pre_atoms if p in state}
-    stack = list(reached)
+    reached = set(start)
+    stack = start[:]
     cut: set[int] = set()
     acts: Iterable[int] = relaxed.free
     isdisjoint = zone.isdisjoint
