@@ -220,3 +220,22 @@ def test_bad_learning_flags_are_one_line_and_exit_2(args: tuple[str, ...], messa
     proc = symbiont("run", "examples/cranfield", "--approve", "--runs", "/nonexistent/x", *args)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert message in proc.stderr.splitlines()[-1]
+
+
+def test_allocate_explore_marks_the_subtasks_given_to_learn(learning_job: Path) -> None:
+    """``allocate --explore`` shows what ``run --explore`` would allocate, the explored
+    subtasks marked and within the budget."""
+    shutil.copy(
+        REPO / "benchmarks" / "learning" / "robot-underrated.toml", learning_job / "resources.toml"
+    )
+    plain = json.loads(symbiont("allocate", learning_job, "--format", "json").stdout)
+    marked = []
+    for seed in range(6):
+        proc = symbiont("allocate", learning_job, "--format", "json", "--explore", "15s",
+                        "--seed", str(seed))  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        data = json.loads(proc.stdout)
+        assert data["expected_makespan_s"] <= plain["expected_makespan_s"] + 15 + 1e-6
+        marked += [a for a in data["assignments"] if a["learning"]]
+    assert marked and all(a["reason"].startswith("to learn: ") for a in marked)
+    assert not any(a["learning"] for a in plain["assignments"])
