@@ -183,3 +183,23 @@ def test_run_without_approval_and_no_terminal_says_how(tmp_path: Path) -> None:
     )  # fmt: skip
     assert proc.returncode == 2
     assert "--approve" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_observations_name_their_run_and_their_line_in_the_event_log(tmp_path: Path) -> None:
+    """What issue 12's resume needs: each observation's (run id, message number) is the event
+    log's name and the line of the SubtaskCompleted it was read from."""
+    from symbiont.allocation.learning import Learner
+
+    job = load_example("cranfield")
+    assert job.inputs.resources is not None
+    resources = read_resources(job.inputs.resources)
+    learner = Learner(resources)
+    s = run_job(job, resources, runs=tmp_path, learner=learner)
+    assert s.log is not None and s.run_id == s.log.stem
+    lines = s.log.read_text().splitlines()
+    assert json.loads(lines[0])["run_id"] == s.run_id
+    assert len(learner.observations) == 85
+    for o in learner.observations:
+        record = json.loads(lines[o.message - 1])
+        assert o.run == s.run_id and record["type"] == "SubtaskCompleted"
+        assert (record["resource"], record["actual_s"]) == (o.resource, o.seconds)

@@ -162,14 +162,14 @@ class _Recorder:
     expected_makespan_s: float = 0.0
     tree: TaskTree | None = None
     learning: tuple[int, ...] | None = None
-    numbers: dict[int, int] = field(default_factory=dict)
+    numbers: dict[Message, int] = field(default_factory=dict)
     """The message number of each SubtaskCompleted and SubtaskInterrupted not yet learned
-    from, by the message's identity (the object sent is the object delivered)."""
+    from, by the message's value (a transport may deliver a decoded copy of what was sent)."""
 
     def __call__(self, m: Message) -> None:
         self.count += 1
         if isinstance(m, SubtaskCompleted | SubtaskInterrupted):
-            self.numbers[id(m)] = self.count
+            self.numbers[m] = self.count
         if isinstance(m, PlanReady) and self.tree is None:
             self.tree = tree_from_data(m.task_tree)
         if self.learning is None and isinstance(m, AllocationProposed):
@@ -384,7 +384,7 @@ def _learning(
     id and the message's number."""
 
     def learn(observation: Observation, message: Message) -> None:
-        number = recorder.numbers.pop(id(message), 0)
+        number = recorder.numbers.pop(message, 0)
         learner.observe(replace(observation, run=run_id, message=number))
 
     return learn
