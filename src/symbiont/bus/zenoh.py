@@ -73,6 +73,9 @@ DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 
 _CELL = re.compile(r"[A-Za-z0-9_.-]+")
 
+Control = Callable[[str, dict[str, Any]], None]
+"""Told ``(name, data)`` of each control message (the clock barrier of ``execution.sync``)."""
+
 Presence = Callable[[str, bool], None]
 """Told ``(module, True)`` when a module announces itself, ``(module, False)`` when it goes."""
 
@@ -85,6 +88,11 @@ def message_key(cell: str, type_name: str) -> str:
 def module_key(cell: str, module: str) -> str:
     """The liveliness key expression of one module of one cell."""
     return f"symbiont/{cell}/@module/{module}"
+
+
+def control_key(cell: str, name: str) -> str:
+    """The key expression of one kind of control message (not a message of the report)."""
+    return f"symbiont/{cell}/@clock/{name}"
 
 
 def responder_key(cell: str, type_name: str) -> str:
@@ -120,6 +128,7 @@ class _Arrival(msgspec.Struct, frozen=True):
     payload: bytes = b""
     origin: str = ""
     alive: bool | None = None
+    control: bool = False
 
 
 class ZenohBus:
@@ -163,6 +172,11 @@ class ZenohBus:
         self._delivering = False
         self.received = 0
         self.dropped = 0
+        self.arrived = 0
+        """Samples that came on message keys, good or bad: what the clock barrier counts."""
+        self._controls: list[Control] = []
+        self.last_seq: dict[str, int] = {}
+        """The sequence number of the latest message seen from each bus (by its id)."""
         inbox = self._inbox
 
         def on_sample(sample: zenoh.Sample) -> None:  # a Zenoh thread: queue it, nothing more
@@ -174,7 +188,11 @@ class ZenohBus:
             alive = sample.kind == zenoh.SampleKind.PUT
             inbox.put(_Arrival(str(sample.key_expr), alive=alive))
 
+        def on_control(sample: zenoh.Sample) -> None:
+            inbox.put(_Arrival(str(sample.key_expr), sample.payload.to_bytes(), control=True))
+
         self._subscriber = self.session.declare_subscriber(f"symbiont/{cell}/*", on_sample)
+        self._control = self.session.declare_subscriber(f"symbiont/{cell}/@clock/*", on_control)
         live = self.session.liveliness()
         self._modules = live.declare_subscriber(
             f"symbiont/{cell}/@module/*", on_token, history=True
@@ -287,6 +305,23 @@ class ZenohBus:
         """Tell ``listener`` each time a module of the cell comes or goes."""
         self._presence.append(listener)
 
+    def on_control(self, listener: Control) -> None:
+        """Tell ``listener`` each control message, on the thread that drives the bus."""
+        self._controls.append(listener)
+
+    def put_control(self, name: str, data: dict[str, Any]) -> None:
+        """Send a control message (JSON) to every bus of the cell, this one included."""
+        self.session.put(
+            control_key(self.cell, name),
+            json.dumps(data).encode(),
+            congestion_control=zenoh.CongestionControl.BLOCK,
+        )
+
+    @property
+    def sent(self) -> int:
+        """Messages this bus has put on message keys."""
+        return self._sent
+
     def present(self) -> frozenset[str]:
         """The modules of the cell that have announced themselves and are still there."""
         self._drain()
@@ -300,6 +335,7 @@ class ZenohBus:
             publisher.undeclare()
         self._publishers.clear()
         self._subscriber.undeclare()
+        self._control.undeclare()
         self._modules.undeclare()
         self._answerers.undeclare()
         self.session.close()
@@ -349,7 +385,20 @@ class ZenohBus:
         if arrival.alive is not None:
             self._liveliness(arrival.key, arrival.alive)
             return
-        own = arrival.origin.split(":", 1)[0] == self.id
+        if arrival.control:
+            try:
+                data = json.loads(arrival.payload)
+            except ValueError:
+                LOG.warning("%s: dropped a control payload that is not JSON", arrival.key)
+                return
+            for listener in self._controls:
+                listener(arrival.key.rsplit("/", 1)[-1], data)
+            return
+        self.arrived += 1
+        origin, _, seq = arrival.origin.partition(":")
+        if seq.isdigit():
+            self.last_seq[origin] = int(seq)
+        own = origin == self.id
         if own:
             self._returned += 1
         try:

@@ -19,6 +19,7 @@ import itertools
 import random
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 from symbiont.allocation.resources import Capability, Resource
 from symbiont.bus.bus import Bus, Transport
@@ -44,16 +45,67 @@ class Scheduler:
     def after(self, delay: float, callback: Callable[[], None]) -> None:
         self.at(self.clock.now() + delay, callback)
 
-    def run(self, limit: int = 10_000_000) -> None:
-        """Deliver messages and run events until nothing is left to do."""
+    def next_time(self) -> float | None:
+        """When the next timed event is due; ``None`` if there is none."""
+        return self._queue[0][0] if self._queue else None
+
+    def run_next(self) -> None:
+        """Advance the clock to the next event and run it."""
+        t, _, callback = heapq.heappop(self._queue)
+        self.clock.advance_to(max(t, self.clock.now()))
+        callback()
+
+    def run_due(self, t: float) -> None:
+        """Advance the clock to ``t``, running every event due by then (and its messages)."""
+        while self._queue and self._queue[0][0] <= t:
+            self.run_next()
+            self.bus.run_until_idle()
+        self.clock.advance_to(max(t, self.clock.now()))
+
+    def run(self, limit: int = 10_000_000, sync: Barrier | None = None) -> None:
+        """Deliver messages and run events until nothing is left to do.
+
+        With ``sync`` (modules in other processes, ``symbiont.execution.sync``) the clock
+        moves only past instants at which every process is quiescent, to the earliest next
+        event of any of them, and the run goes on until ``sync`` says it is over.
+        """
         for _ in range(limit):
             self.bus.run_until_idle()
-            if not self._queue:
+            if sync is None:
+                if not self._queue:
+                    return
+                self.run_next()
+                continue
+            if sync.over():
                 return
-            t, _, callback = heapq.heappop(self._queue)
-            self.clock.advance_to(max(t, self.clock.now()))
-            callback()
+            quiescent, remote = sync.round()
+            if not quiescent:
+                continue
+            local = self.next_time()
+            if remote is not None and (local is None or remote <= local):
+                sync.advance(remote)
+                self.clock.advance_to(max(remote, self.clock.now()))
+            elif local is not None:
+                self.run_next()
+            else:
+                self.bus.wait(0.05)  # nothing due anywhere: a module is gone, or a person asked
         raise RuntimeError(f"the simulation did not settle in {limit} events")
+
+
+class Barrier(Protocol):
+    """The clock barrier across processes, as the executive's scheduler uses it."""
+
+    def over(self) -> bool:
+        """Whether the run has ended."""
+        ...
+
+    def round(self) -> tuple[bool, float | None]:
+        """Whether every process is quiescent now, and the earliest next event elsewhere."""
+        ...
+
+    def advance(self, t: float) -> None:
+        """Tell the other processes to run their events due by ``t``."""
+        ...
 
 
 class SimulatedWorld:

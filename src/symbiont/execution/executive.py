@@ -23,7 +23,10 @@ the executive keeps the world model from each subtask's EMT row.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+
+import msgspec
 
 from symbiont.bus.bus import Bus
 from symbiont.bus.clock import Clock
@@ -39,6 +42,7 @@ from symbiont.bus.messages import (
     EmtRowData,
     JobAborted,
     JobCompleted,
+    ModuleStatus,
     PlanReady,
     PlanRequested,
     PlanRevised,
@@ -89,6 +93,10 @@ class Executive:
         self.plan: PlanReady | None = None
         self.emt: tuple[EmtRowData, ...] = ()
         self.attempt = 1
+        self.missing: set[str] = set()
+        """Modules of the cell that went away: nothing is dispatched until they are back."""
+        self.held: Callable[[], None] | None = None
+        self.in_flight: Dispatch | None = None
         bus.subscribe(SubtaskCompleted, self.completed)
         if options.monitored:
             bus.subscribe(WorldModelUpdated, self.recorded)
@@ -170,21 +178,54 @@ class Executive:
         self.holder = assignment.resource
 
         def send() -> None:
-            self.bus.publish(
-                Dispatch(
-                    time_s=self._now(),
-                    sender=EXECUTIVE,
-                    subtask_id=subtask.id,
-                    elements=subtask.elements,
-                    resource=assignment.resource,
-                    expected_s=assignment.expected_s,
-                    attempt=self.attempt,
-                )
+            if self.missing:  # dispatching stops while a module is gone
+                self.held = send
+                return
+            self.in_flight = Dispatch(
+                time_s=self._now(),
+                sender=EXECUTIVE,
+                subtask_id=subtask.id,
+                elements=subtask.elements,
+                resource=assignment.resource,
+                expected_s=assignment.expected_s,
+                attempt=self.attempt,
             )
+            self.bus.publish(self.in_flight)
 
         self.scheduler.after(delay, send)
 
+    def module_lost(self, module: str) -> None:
+        """A module of the cell went away: stop dispatching and tell the human."""
+        if self.finished or module in self.missing:
+            return
+        self.missing.add(module)
+        self.bus.publish(
+            ModuleStatus(time_s=self._now(), sender=EXECUTIVE, module=module, present=False)
+        )
+
+    def module_back(self, module: str, resources: tuple[str, ...] = ()) -> None:
+        """A module came back: tell the human; carry on, dispatching again what it had."""
+        if module not in self.missing:
+            return
+        self.missing.discard(module)
+        self.bus.publish(
+            ModuleStatus(time_s=self._now(), sender=EXECUTIVE, module=module, present=True)
+        )
+        if self.missing or self.finished:
+            return
+        if self.held is not None:
+            held, self.held = self.held, None
+            held()
+        elif self.in_flight is not None and self.in_flight.resource in resources:
+            self.attempt = self.in_flight.attempt + 1  # its work died with the module
+            self.in_flight = msgspec.structs.replace(
+                self.in_flight, time_s=self._now(), attempt=self.attempt
+            )
+            self.bus.publish(self.in_flight)
+
     def completed(self, message: SubtaskCompleted) -> None:
+        if self.in_flight is not None and message.subtask_id == self.in_flight.subtask_id:
+            self.in_flight = None
         if self.finished or self.index >= len(self.subtasks):
             return
         subtask = self.subtasks[self.index]

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.learning import Learner, Observation, observation_of
-from symbiont.allocation.resources import Resources
+from symbiont.allocation.resources import Resource, Resources
 from symbiont.bus.bus import Bus, InProcessBus, Transport
 from symbiont.bus.clock import Clock, VirtualClock
 from symbiont.bus.log import EventLog
@@ -220,6 +220,7 @@ def run_job(
     truth: Resources | None = None,
     run_id: str | None = None,
     bus: Transport | None = None,
+    external: tuple[str, ...] = (),
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell.
 
@@ -231,10 +232,13 @@ def run_job(
     the run in its observations and its header (default: the event log's name, or a fresh
     one without a log). ``bus`` is the transport the modules talk on (an ``InProcessBus`` if
     none: a ``ZenohBus`` runs them all on Zenoh in this process, each announced by its module
-    name)."""
+    name). ``external`` names resources of the cell that run in processes of their own
+    (``symbiont serve robot``) on that ``ZenohBus``: they are not simulated here, the clock
+    waits for them (``symbiont.execution.sync``) and dispatching stops while one is gone."""
     clock = clock or VirtualClock()
     bus = bus if bus is not None else InProcessBus()
-    modules = (*MODULES, *(("monitor",) if monitoring is not None else ()))
+    hosted = (*MODULES, *(("monitor",) if monitoring is not None else ()))
+    modules = tuple(m for m in hosted if m not in external)
     announce = getattr(bus, "announce", None)
     if announce is not None:
         for module in modules:
@@ -267,6 +271,16 @@ def run_job(
         processes=(ProcessData(os.getpid(), modules, socket.gethostname()),),
     )
     bus.publish(header)
+
+    def performed(m: SubtaskCompleted) -> None:
+        """A subtask an external resource did: its effects happen in the true world here."""
+        if m.resource in external and m.outcome != "failure":
+            dispatched = executive.in_flight
+            if dispatched is not None and dispatched.subtask_id == m.subtask_id:
+                perform(dispatched)
+
+    if external:
+        bus.subscribe(SubtaskCompleted, performed)  # first: the world changes, then it is seen
     scheduler = Scheduler(clock, bus)
     world = SimulatedWorld(job.problem.state)
     rng = random.Random(seed)
@@ -298,9 +312,11 @@ def run_job(
             world.perform(deletes, adds)
 
     cell = truth if truth is not None else resources
+    seeds = resource_seeds(cell, rng)
     simulated = {
-        r.name: SimulatedResource(r, bus, scheduler, random.Random(rng.random()), perform)
+        r.name: SimulatedResource(r, bus, scheduler, random.Random(seeds[r.name]), perform)
         for r in cell
+        if r.name not in external
     }
     if monitoring is not None:
         sensors = SimulatedSensors(
@@ -323,9 +339,25 @@ def run_job(
         )  # fmt: skip
     elif learn is not None:
         _observe_completions(bus, learn)
+    sync = None
+    if external:
+        from symbiont.bus.zenoh import ZenohBus
+        from symbiont.execution.sync import ClockMaster
+
+        assert isinstance(bus, ZenohBus), "external modules need a networked bus"
+
+        def presence(module: str, alive: bool) -> None:
+            if module in external:
+                if alive:
+                    executive.module_back(module, (module,))
+                else:
+                    executive.module_lost(module)
+
+        bus.on_presence(presence)
+        sync = ClockMaster(bus, frozenset(external), lambda: recorder.end is not None)
     try:
         scheduler.after(0.0, executive.start)
-        scheduler.run()
+        scheduler.run(sync=sync)
     finally:
         if log is not None:
             log.close()
@@ -414,6 +446,14 @@ def _same_resources(truth: Resources, resources: Resources) -> None:
             f"expected the resources of {resources.source} ({', '.join(resources.names)}),"
             f" found {', '.join(truth.names)}",
         )  # fmt: skip
+
+
+def resource_seeds(cell: Iterable[Resource], rng: random.Random) -> dict[str, float]:
+    """The seed of each simulated resource's draws, in the cell's order, from the run's rng.
+
+    ``symbiont serve robot`` draws the same seeds, so a resource in a process of its own
+    draws what it would have drawn in the run's process."""
+    return {r.name: rng.random() for r in cell}
 
 
 def _rows_of(

@@ -36,6 +36,54 @@ def add_bus_arguments(p: argparse.ArgumentParser, default: str = "in-process") -
     )
 
 
+def add_external_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--external",
+        default="",
+        metavar="MODULES",
+        help="modules run by other processes (symbiont serve robot ...), comma-separated",
+    )
+    p.add_argument(
+        "--wait",
+        type=float,
+        default=60.0,
+        metavar="SECONDS",
+        help="how long to wait for the external modules to announce themselves (60)",
+    )
+
+
+def wait_for_modules(bus: Any, modules: tuple[str, ...], seconds: float, job: str) -> bool:
+    """Wait until ``modules`` have announced themselves on ``bus``; say what is awaited."""
+    import time
+
+    missing = set(modules) - bus.present()
+    if not missing:
+        return True
+    where = ", ".join(bus.listen) or ", ".join(bus.connect)
+    print(
+        f"symbiont: waiting up to {seconds:g} s for {', '.join(sorted(missing))} on cell"
+        f" {bus.cell!r}; start {'it' if len(missing) == 1 else 'them'} with: "
+        + "; ".join(
+            f"symbiont serve {m} JOB --bus zenoh --cell {bus.cell} --connect {where}"
+            for m in sorted(missing)
+        ),
+        file=sys.stderr,
+        flush=True,
+    )
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        bus.wait(0.1)
+        if not set(modules) - bus.present():
+            print(f"symbiont: {', '.join(modules)} joined; running {job}", file=sys.stderr)
+            return True
+    missing = set(modules) - bus.present()
+    print(
+        f"symbiont: {', '.join(sorted(missing))} did not announce itself within {seconds:g} s",
+        file=sys.stderr,
+    )
+    return False
+
+
 def cell_name(args: argparse.Namespace, job: str) -> str:
     """``--cell``, or the job's name made into one key chunk."""
     return args.cell or re.sub(r"[^A-Za-z0-9_.-]+", "_", job).strip("._") or "cell"

@@ -1,6 +1,7 @@
-"""``symbiont schema``: the JSON Schema of every message on the bus (Section 4).
+"""``symbiont schema`` and ``symbiont serve``: the messages, and modules as processes.
 
     symbiont schema [-o FILE]
+    symbiont serve robot JOB --bus zenoh [--connect ENDPOINT] [--seed N]
 
 Prints the schema that ``docs/messages.schema.json`` holds: what a robot or sensor driver
 written in any language must send and may receive.
@@ -32,3 +33,53 @@ def run_schema(args: argparse.Namespace) -> int:
         with open(args.output, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
     return 0
+
+
+SERVABLE = ("robot", "human")
+"""The modules ``serve`` runs alone today: the resources of the simulated cell."""
+
+
+def add_serve_command(sub: Any, arguments: bool = True) -> None:
+    """Add ``serve MODULE JOB``: one module of the cell in a process of its own (issue 11)."""
+    serve = sub.add_parser(
+        "serve", help="run one module of the cell as its own process on Zenoh (serve robot JOB)"
+    )
+    if not arguments:
+        return
+    from symbiont.interface.bus_args import add_bus_arguments
+    from symbiont.interface.job_args import add_job_arguments
+
+    serve.add_argument("module", choices=SERVABLE, help="the module to run")
+    add_job_arguments(serve)
+    serve.add_argument("--resources", help="resources file (default: the job's)")
+    serve.add_argument("--seed", type=int, default=0, help="the run's random seed")
+    add_bus_arguments(serve, default="zenoh")
+
+
+def run_serve(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from symbiont.allocation.resources import read_resources
+    from symbiont.errors import JobFileError
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.bus_args import open_bus
+    from symbiont.interface.job_args import job_from_args
+
+    if args.bus != "zenoh":
+        print("symbiont: serve needs --bus zenoh", file=sys.stderr)
+        return ExitCode.BAD_INPUT
+    if not args.connect and not args.listen:
+        args.connect = ["tcp/127.0.0.1:7447"]  # the run's default endpoint; listen nowhere
+    job = job_from_args(args)
+    path = args.resources or job.inputs.resources
+    if path is None:
+        raise JobFileError(str(job.inputs.rules or "job"), 1, 1, "expected a resources file")
+    resources = read_resources(Path(path))
+    bus = open_bus(args, job.name)
+    if bus is None:
+        return ExitCode.ENVIRONMENT
+    from symbiont.execution.serve import serve_resource
+
+    with bus:
+        print(serve_resource(bus, resources, args.module, args.seed, say=print), flush=True)
+    return ExitCode.OK

@@ -4,6 +4,7 @@
     symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
     symbiont check JOB [--coverage rows|summary|none] [--planner NAME]
     symbiont schema [-o FILE]
+    symbiont serve robot JOB --bus zenoh [--connect ENDPOINT]
     symbiont allocate JOB ...; symbiont run JOB ...; symbiont capabilities JOB ...
 
 Exit status: ``symbiont.exitcodes.ExitCode`` (docs/exit-codes.md): 0 success, 1 no plan found
@@ -67,7 +68,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     command with its help line but no arguments, which is all the listing and the error for an
     unknown command need."""
     from symbiont.interface.allocate_command import add_allocate_command
-    from symbiont.interface.bus_commands import add_schema_command
+    from symbiont.interface.bus_commands import add_schema_command, add_serve_command
     from symbiont.interface.capabilities_command import add_capabilities_command
     from symbiont.interface.pddl_commands import add_export_command, add_import_command
     from symbiont.interface.run_command import add_run_command
@@ -156,6 +157,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         add_run_command(sub, arguments=arguments("run"))
     if wanted("schema"):
         add_schema_command(sub, arguments=arguments("schema"))
+    if wanted("serve"):
+        add_serve_command(sub, arguments=arguments("serve"))
     return parser
 
 
@@ -338,6 +341,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from symbiont.interface.bus_commands import run_schema
 
             return run_schema(args)
+        if args.command == "serve":
+            from symbiont.interface.bus_commands import run_serve
+
+            return run_serve(args)
         from symbiont.interface.pddl_commands import PDDL_COMMANDS
 
         if args.command in PDDL_COMMANDS:

@@ -32,7 +32,12 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from symbiont.interface.bus_args import add_bus_arguments, open_bus
+from symbiont.interface.bus_args import (
+    add_bus_arguments,
+    add_external_arguments,
+    open_bus,
+    wait_for_modules,
+)
 from symbiont.interface.job_args import add_job_arguments, job_from_args
 
 if TYPE_CHECKING:
@@ -75,6 +80,7 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
     )
     p.add_argument("--no-monitor", action="store_true", help="run without the Automated Monitor")
     add_bus_arguments(p)
+    add_external_arguments(p)
     add_learning_arguments(p)
     p.add_argument(
         "--explore",
@@ -145,8 +151,15 @@ def run_run(args: argparse.Namespace) -> int:
     progress = Progress(console, bool(args.realtime))
     approver = approve_all if args.approve else progress.paused(terminal_approver(console))
     decider = _decider(args, monitoring, console, progress)
+    external = tuple(m for m in args.external.split(",") if m)
+    if external and args.bus != "zenoh":
+        print("symbiont: --external needs --bus zenoh", file=sys.stderr)
+        return ExitCode.BAD_INPUT
     bus = open_bus(args, job.name)
     if bus is None:
+        return ExitCode.ENVIRONMENT
+    if external and not wait_for_modules(bus, external, args.wait, job.name):
+        bus.close()
         return ExitCode.ENVIRONMENT
     try:
         with progress, bus:
@@ -168,6 +181,7 @@ def run_run(args: argparse.Namespace) -> int:
                 explorer=explorer,
                 truth=truth,
                 bus=bus,
+                external=external,
             )
     finally:
         if state is not None:  # what a run learned is in the log already; the summary of it

@@ -33,6 +33,7 @@ from symbiont.bus.messages.execution import (
     Dispatch,
     JobAborted,
     JobCompleted,
+    ModuleStatus,
     SubtaskCompleted,
     SubtaskFailed,
     SubtaskInterrupted,
@@ -82,6 +83,7 @@ _ALL: tuple[type[Message], ...] = (
     PlanRevised,
     JobCompleted,
     JobAborted,
+    ModuleStatus,
 )
 
 MESSAGE_TYPES: dict[str, type[Message]] = {cls.__name__: cls for cls in _ALL}

@@ -92,3 +92,15 @@ class JobAborted(Message, frozen=True, kw_only=True):
 
     job: str
     reason: str
+
+
+class ModuleStatus(Message, frozen=True, kw_only=True):
+    """Executive -> human interface (and all): a module of the cell went away or came back.
+
+    Modules announce themselves on a networked bus (``symbiont.bus.zenoh``); while one the run
+    needs is gone the executive dispatches nothing and virtual time stands still, and when it
+    is back a subtask it had not finished is dispatched again (``attempt`` + 1).
+    """
+
+    module: str
+    present: bool
