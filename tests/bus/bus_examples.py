@@ -27,6 +27,7 @@ from symbiont.bus.messages import (
     JobCompleted,
     JobFileData,
     Message,
+    ModuleStatus,
     OptionData,
     Override,
     Overrun,
@@ -274,4 +275,5 @@ EXAMPLES: tuple[Message, ...] = (
     ),
     JobCompleted(time_s=120.5, sender=EXECUTIVE, job="cranfield", makespan_s=120.5),
     JobAborted(time_s=120.5, sender=EXECUTIVE, job="cranfield", reason="the human stopped it"),
+    ModuleStatus(time_s=55.0, sender=EXECUTIVE, module="robot", present=False),
 )

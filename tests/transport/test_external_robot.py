@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from test_same_run import DROP, outcome
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.log import read_events
@@ -26,7 +27,6 @@ from symbiont.monitoring.sensors import read_sensor_model
 from symbiont.recovery.fixes import read_plan_fixes
 
 from conftest import EXAMPLES, load_example
-from test_same_run import DROP, outcome
 
 JOB = load_example("cranfield")
 RESOURCES = read_resources(JOB.inputs.resources)  # type: ignore[arg-type]
@@ -40,9 +40,18 @@ SEED = 3
 def serve_robot(endpoint: str) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [
-            sys.executable, "-m", "symbiont.interface.cli", "serve", "robot",
-            str(EXAMPLES / "cranfield"), "--connect", endpoint, "--cell", "cranfield",
-            "--seed", str(SEED),
+            sys.executable,
+            "-m",
+            "symbiont.interface.cli",
+            "serve",
+            "robot",
+            str(EXAMPLES / "cranfield"),
+            "--connect",
+            endpoint,
+            "--cell",
+            "cranfield",
+            "--seed",
+            str(SEED),
         ],  # fmt: skip
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

@@ -56,9 +56,7 @@ def outcome(s: RunSummary) -> dict[str, object]:
 
 
 @pytest.mark.parametrize("scenario", ["fault-free", "drop-lever"])
-def test_the_zenoh_run_in_one_process_is_the_in_process_run(
-    scenario: str, tmp_path: Path
-) -> None:
+def test_the_zenoh_run_in_one_process_is_the_in_process_run(scenario: str, tmp_path: Path) -> None:
     chosen = read_scenario(DROP) if scenario == "drop-lever" else Scenario()
     local = run(chosen, tmp_path / "in-process")
     endpoint = free_endpoint()

@@ -107,33 +107,16 @@ class Transport(Bus, Protocol):
         ...
 
 
-class InProcessBus:
-    """The embedded bus: one queue, delivered in order on the caller's thread."""
+class Subscribers:
+    """What every transport keeps alike: subscribers, responders, sinks, and their rules."""
 
     def __init__(self, sinks: tuple[Sink, ...] = ()) -> None:
-        self._queue: deque[Message] = deque()
         self._subscriptions: list[tuple[type[Message], Callable[[Any], None]]] = []
         self._responders: dict[type[Request], Callable[[Any], Reply]] = {}
         self._sinks: list[Sink] = list(sinks)
-        self._delivering = False
-        self._answering: list[type[Request]] = []
-        self._requests = 0
-
-    @property
-    def pending(self) -> int:
-        """How many messages are queued and not yet delivered."""
-        return len(self._queue)
 
     def add_sink(self, sink: Sink) -> None:
         self._sinks.append(sink)
-
-    def publish(self, message: Message) -> None:
-        if isinstance(message, Request | Reply):
-            raise BusError(
-                f"{type(message).__name__} is a request or reply: send it with request(), "
-                "or return it from a responder"
-            )
-        self._send(message)
 
     def subscribe(self, kind: type[M], handler: Handler[M]) -> Unsubscribe:
         if not (isinstance(kind, type) and issubclass(kind, Message)):
@@ -152,6 +135,51 @@ class InProcessBus:
         if kind in self._responders:
             raise BusError(f"{kind.__name__} already has a responder; a request has exactly one")
         self._responders[kind] = responder
+
+
+def check_publishable(message: Message) -> None:
+    """Requests and replies are sent by ``request`` and by responders, not published."""
+    if isinstance(message, Request | Reply):
+        raise BusError(
+            f"{type(message).__name__} is a request or reply: send it with request(), "
+            "or return it from a responder"
+        )
+
+
+def check_reply(message: Request, reply: object) -> None:
+    """A reply of a type ``REPLY_TYPES`` allows for the request, with its correlation id."""
+    kind = type(message)
+    allowed = REPLY_TYPES[kind]
+    if type(reply) not in allowed:
+        names = " or ".join(t.__name__ for t in allowed)
+        raise BusError(
+            f"the responder to {kind.__name__} returned {type(reply).__name__}, not {names}"
+        )
+    if cast(Reply, reply).correlation_id != message.correlation_id:
+        raise BusError(
+            f"{type(reply).__name__} answers correlation id "
+            f"{cast(Reply, reply).correlation_id!r}, not the request's {message.correlation_id!r}"
+        )
+
+
+class InProcessBus(Subscribers):
+    """The embedded bus: one queue, delivered in order on the caller's thread."""
+
+    def __init__(self, sinks: tuple[Sink, ...] = ()) -> None:
+        super().__init__(sinks)
+        self._queue: deque[Message] = deque()
+        self._delivering = False
+        self._answering: list[type[Request]] = []
+        self._requests = 0
+
+    @property
+    def pending(self) -> int:
+        """How many messages are queued and not yet delivered."""
+        return len(self._queue)
+
+    def publish(self, message: Message) -> None:
+        check_publishable(message)
+        self._send(message)
 
     def request(self, message: Request) -> Reply:
         kind = type(message)
@@ -174,17 +202,7 @@ class InProcessBus:
             reply = responder(message)
         finally:
             self._answering.pop()
-        allowed = REPLY_TYPES[kind]
-        if type(reply) not in allowed:
-            names = " or ".join(t.__name__ for t in allowed)
-            raise BusError(
-                f"the responder to {kind.__name__} returned {type(reply).__name__}, not {names}"
-            )
-        if reply.correlation_id != message.correlation_id:
-            raise BusError(
-                f"{type(reply).__name__} answers correlation id {reply.correlation_id!r}, "
-                f"not the request's {message.correlation_id!r}"
-            )
+        check_reply(message, reply)
         self._send(reply)
         return reply
 

@@ -41,18 +41,19 @@ from __future__ import annotations
 import itertools
 import json
 import logging
+import os
 import queue
 import re
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from types import TracebackType
-from typing import Any, TypeVar, cast
+from typing import Any, TypeVar
 
 import msgspec
 import zenoh
 
-from symbiont.bus.bus import Handler, Responder, Sink, Unsubscribe
+from symbiont.bus.bus import Responder, Sink, Subscribers, check_publishable, check_reply
 from symbiont.bus.errors import BusError, MessageDecodeError, NoResponderError
 from symbiont.bus.messages import (
     REPLY_TYPES,
@@ -107,9 +108,18 @@ def check_cell(cell: str) -> str:
     return cell
 
 
+CONFIG_ENV = "SYMBIONT_ZENOH_CONFIG"
+"""A Zenoh configuration file (JSON5) to start from: TLS certificates, access control."""
+
+
 def zenoh_config(listen: Sequence[str] = (), connect: Sequence[str] = ()) -> zenoh.Config:
-    """A peer that listens and connects only where told; no multicast or gossip scouting."""
-    config = zenoh.Config()
+    """A peer that listens and connects only where told; no multicast or gossip scouting.
+
+    With ``$SYMBIONT_ZENOH_CONFIG`` naming a Zenoh configuration file, that file is the
+    start (its TLS and access-control sections apply); the endpoints and scouting are set
+    here all the same."""
+    path = os.environ.get(CONFIG_ENV)
+    config = zenoh.Config.from_file(path) if path else zenoh.Config()
     config.insert_json5("mode", '"peer"')
     config.insert_json5("scouting/multicast/enabled", "false")
     config.insert_json5("scouting/gossip/enabled", "false")
@@ -131,7 +141,7 @@ class _Arrival(msgspec.Struct, frozen=True):
     control: bool = False
 
 
-class ZenohBus:
+class ZenohBus(Subscribers):
     """The ``Bus`` protocol (and ``run_until_idle``) over one Zenoh session; see the module."""
 
     def __init__(
@@ -143,6 +153,7 @@ class ZenohBus:
         sinks: Iterable[Sink] = (),
         settle_s: float = 30.0,
     ) -> None:
+        super().__init__(tuple(sinks))
         self.cell = check_cell(cell)
         self.listen = tuple(listen)
         self.connect = tuple(connect)
@@ -155,9 +166,6 @@ class ZenohBus:
             raise BusError(f"zenoh: cannot open a session on {where}: {e}") from None
         self._inbox: queue.SimpleQueue[_Arrival] = queue.SimpleQueue()
         self._pending: deque[tuple[Message, bool]] = deque()
-        self._subscriptions: list[tuple[type[Message], Callable[[Any], None]]] = []
-        self._responders: dict[type[Request], Callable[[Any], Reply]] = {}
-        self._sinks: list[Sink] = list(sinks)
         self._presence: list[Presence] = []
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._tokens: list[zenoh.LivelinessToken] = []
@@ -203,34 +211,12 @@ class ZenohBus:
 
     # -- the Bus protocol -------------------------------------------------------------------
 
-    def add_sink(self, sink: Sink) -> None:
-        self._sinks.append(sink)
-
     def publish(self, message: Message) -> None:
-        if isinstance(message, Request | Reply):
-            raise BusError(
-                f"{type(message).__name__} is a request or reply: send it with request(), "
-                "or return it from a responder"
-            )
+        check_publishable(message)
         self._put(message)
 
-    def subscribe(self, kind: type[M], handler: Handler[M]) -> Unsubscribe:
-        if not (isinstance(kind, type) and issubclass(kind, Message)):
-            raise BusError(f"can only subscribe to message types, not {kind!r}")
-        entry: tuple[type[Message], Callable[[Any], None]] = (kind, handler)
-        self._subscriptions = [*self._subscriptions, entry]
-
-        def unsubscribe() -> None:
-            self._subscriptions = [s for s in self._subscriptions if s is not entry]
-
-        return unsubscribe
-
     def respond(self, kind: type[Q], responder: Responder[Q]) -> None:
-        if kind not in REPLY_TYPES:
-            raise BusError(f"{getattr(kind, '__name__', kind)} is not a request type")
-        if kind in self._responders:
-            raise BusError(f"{kind.__name__} already has a responder; a request has exactly one")
-        self._responders[kind] = responder
+        super().respond(kind, responder)
         token = self.session.liveliness().declare_token(responder_key(self.cell, kind.__name__))
         self._tokens.append(token)
 
@@ -451,7 +437,7 @@ class ZenohBus:
             reply = responder(message)
         finally:
             self._answering.pop()
-        _check_reply(message, reply)
+        check_reply(message, reply)
         return reply
 
     def _responder_known(self, type_name: str) -> bool:
@@ -485,26 +471,10 @@ class ZenohBus:
                 continue
             got, own = self._pending[-1]
             if isinstance(got, Reply) and got.correlation_id == cid and not own:
-                _check_reply(message, got)
+                check_reply(message, got)
                 return got  # (and delivered to this bus's subscribers in its turn)
             if isinstance(got, Request) and not own and type(got) in self._responders:
                 self._answer_remote(got)
-
-
-def _check_reply(message: Request, reply: object) -> None:
-    kind = type(message)
-    allowed = REPLY_TYPES[kind]
-    if type(reply) not in allowed:
-        names = " or ".join(t.__name__ for t in allowed)
-        raise BusError(
-            f"the responder to {kind.__name__} returned {type(reply).__name__}, not {names}"
-        )
-    reply = cast(Reply, reply)
-    if reply.correlation_id != message.correlation_id:
-        raise BusError(
-            f"{type(reply).__name__} answers correlation id {reply.correlation_id!r}, "
-            f"not the request's {message.correlation_id!r}"
-        )
 
 
 def free_endpoint() -> str:

@@ -63,6 +63,11 @@ def serve_resource(
         quiet = 0 if bus.arrived + len(follower.controls) != before else quiet + 1
         if idle_rounds is not None and quiet >= idle_rounds:
             return f"{name}: nothing arrived for a while; stopping"
+    for _ in range(40):  # "over" may overtake the last messages (another key): take them in
+        if ended:
+            break
+        bus.wait(0.05)
+        bus.run_until_idle()
     end = ended[0] if ended else None
     if isinstance(end, JobCompleted):
         return f"{name}: job completed at {end.time_s:.1f} s"

@@ -1,0 +1,175 @@
+"""The transports compared: request/reply round trip, publish throughput, a whole run.
+
+    .venv/bin/python benchmarks/transport.py [--round-trips 2000] [--messages 20000]
+
+On loopback, for ``InProcessBus`` and ``ZenohBus``: the round trip of a request answered by
+another Zenoh session in another process (p50, p99), the publish throughput of one bus to a
+subscriber in another process (messages/s, none lost), and the whole Cranfield run in
+virtual time in-process, on Zenoh in one process, and on Zenoh with the robot in a process of
+its own (``symbiont serve robot``). Writes ``benchmarks/results/transport.json``.
+Targets (issue 11): p50 round trip <= 1 ms on Zenoh; the one-process Zenoh run within 3x the
+in-process run's wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from symbiont.allocation.resources import read_resources
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.messages import GoalGiven, JobAborted, Message, PlanFailed
+from symbiont.bus.zenoh import ZenohBus, free_endpoint
+from symbiont.execution.run import run_job
+from symbiont.job import load_job, read_job_file
+
+from _common import machine, write_results
+
+HERE = Path(__file__).resolve().parent
+JOB_DIR = HERE.parent / "examples" / "cranfield"
+
+PEER = """
+import sys
+from symbiont.bus.messages import GoalGiven, JobAborted, PlanFailed
+from symbiont.bus.zenoh import ZenohBus
+bus = ZenohBus("bench", listen=[], connect=[sys.argv[1]])
+count = [0]
+bus.respond(GoalGiven, lambda m: PlanFailed(time_s=0, sender="p", correlation_id=m.correlation_id,
+                                            reason="-"))
+bus.subscribe(JobAborted, lambda m: count.__setitem__(0, count[0] + 1))
+bus.announce("peer")
+while count[0] < int(sys.argv[2]):
+    bus.wait(0.05)
+    bus.run_until_idle()
+print(count[0], flush=True)
+bus.close()
+"""
+
+
+def percentile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+
+
+def answer(m: GoalGiven) -> PlanFailed:
+    return PlanFailed(time_s=0, sender="p", correlation_id=m.correlation_id, reason="-")
+
+
+def in_process_round_trip(n: int) -> list[float]:
+    bus = InProcessBus()
+    bus.respond(GoalGiven, answer)
+    out = []
+    for _ in range(n):
+        t = time.perf_counter()
+        bus.request(GoalGiven(time_s=0, sender="h", job="j", goal=()))
+        out.append(time.perf_counter() - t)
+        bus.run_until_idle()
+    return out
+
+
+def zenoh_figures(round_trips: int, messages: int) -> dict[str, float]:
+    endpoint = free_endpoint()
+    with ZenohBus("bench", listen=[endpoint]) as bus:
+        peer = subprocess.Popen(
+            [sys.executable, "-c", PEER, endpoint, str(messages)],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        while "peer" not in bus.present():
+            bus.wait(0.1)
+        times = []
+        for _ in range(round_trips):
+            t = time.perf_counter()
+            bus.request(GoalGiven(time_s=0, sender="h", job="j", goal=()))
+            times.append(time.perf_counter() - t)
+            bus.run_until_idle()
+        message = JobAborted(time_s=0, sender="e", job="j", reason="r")
+        t = time.perf_counter()
+        for _ in range(messages):
+            bus.publish(message)
+        bus.run_until_idle()
+        out, _ = peer.communicate(timeout=600)
+        elapsed = time.perf_counter() - t
+    return {
+        "zenoh_round_trip_p50_ms": 1000 * statistics.median(times),
+        "zenoh_round_trip_p99_ms": 1000 * percentile(times, 0.99),
+        "zenoh_publish_per_s": messages / elapsed,
+        "zenoh_published": messages,
+        "zenoh_received_by_peer": int(out.strip() or 0),
+    }
+
+
+def whole_runs(repeats: int) -> dict[str, float]:
+    job = load_job(read_job_file(JOB_DIR))
+    resources = read_resources(JOB_DIR / "resources.toml")
+    walls: dict[str, list[float]] = {"in_process": [], "zenoh": [], "zenoh_external_robot": []}
+    with tempfile.TemporaryDirectory() as runs:
+        for _ in range(repeats):
+            t = time.perf_counter()
+            run_job(job, resources, runs=Path(runs))
+            walls["in_process"].append(time.perf_counter() - t)
+            with ZenohBus("bench", listen=[free_endpoint()]) as bus:
+                t = time.perf_counter()
+                run_job(job, resources, runs=Path(runs), bus=bus)
+                walls["zenoh"].append(time.perf_counter() - t)
+            endpoint = free_endpoint()
+            with ZenohBus("bench", listen=[endpoint]) as bus:
+                robot = subprocess.Popen(
+                    [
+                        sys.executable,
+                        "-m",
+                        "symbiont.interface.cli",
+                        "serve",
+                        "robot",
+                        str(JOB_DIR),
+                        "--connect",
+                        endpoint,
+                        "--cell",
+                        "bench",
+                    ],  # fmt: skip
+                    stdout=subprocess.DEVNULL,
+                )
+                while "robot" not in bus.present():
+                    bus.wait(0.1)
+                t = time.perf_counter()
+                run_job(job, resources, runs=Path(runs), bus=bus, external=("robot",))
+                walls["zenoh_external_robot"].append(time.perf_counter() - t)
+                robot.wait(timeout=60)
+    return {f"run_{k}_s": statistics.median(v) for k, v in walls.items()}
+
+
+def main() -> int:
+    p = argparse.ArgumentParser()
+    p.add_argument("--round-trips", type=int, default=2000)
+    p.add_argument("--messages", type=int, default=20000)
+    p.add_argument("--repeats", type=int, default=3)
+    args = p.parse_args()
+    local = in_process_round_trip(args.round_trips)
+    figures: dict[str, float] = {
+        "in_process_round_trip_p50_ms": 1000 * statistics.median(local),
+        "in_process_round_trip_p99_ms": 1000 * percentile(local, 0.99),
+    }
+    bus = InProcessBus()
+    seen: list[Message] = []
+    bus.subscribe(JobAborted, seen.append)
+    t = time.perf_counter()
+    for _ in range(args.messages):
+        bus.publish(JobAborted(time_s=0, sender="e", job="j", reason="r"))
+    bus.run_until_idle()
+    figures["in_process_publish_per_s"] = args.messages / (time.perf_counter() - t)
+    figures.update(zenoh_figures(args.round_trips, args.messages))
+    figures.update(whole_runs(args.repeats))
+    figures["zenoh_run_over_in_process"] = figures["run_zenoh_s"] / figures["run_in_process_s"]
+    for k, v in figures.items():
+        print(f"{k:34} {v:12.3f}")
+    write_results(HERE / "results" / "transport.json", {"machine": machine(), "figures": figures})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
