@@ -42,7 +42,9 @@ def test_cranfield_export_names_and_goal() -> None:
     assert "(define (domain Cranfield-Benchmark-assembly)" in domain
     assert "(:goal (Assembled Benchmark))" in problem
     assert names.objects["Casing1-Hover_pos"] == "Casing1:Hover_pos"
-    assert names.objects["Jig_axis-Hover_pos"] == "Jig_axis>Hover_pos"
+    # Jig_axis:Hover_pos and Jig_axis>Hover_pos are both names of the job: two PDDL names
+    assert names.objects["Jig_axis-Hover_pos"] == "Jig_axis:Hover_pos"
+    assert names.objects["Jig_axis-Hover_pos-2"] == "Jig_axis>Hover_pos"
     assert names.predicates["At"] == ("At", 2)
     move = names.action("MOVE_ARM--CURR_LOC--CASING1-HOVER_POS")
     assert move is not None and str(move.header) == "Move_Arm(Curr_Loc,Casing1:Hover_pos)"

@@ -48,7 +48,7 @@ def test_fd_optimal_matches_the_optimal_planner() -> None:
 
 
 @needs_fd
-def test_an_unsolvable_job_is_no_plan_with_fast_downwards_reason(
+def test_an_unsolvable_job_is_unsolvable_with_fast_downwards_reason(
     problem_from: ProblemFactory,
 ) -> None:
     problem = problem_from(
@@ -60,7 +60,8 @@ def test_an_unsolvable_job_is_no_plan_with_fast_downwards_reason(
         "Opened(Door)",
     )
     result = FD_PLANNERS["fd"].plan(problem)
-    assert result.status is PlanStatus.NO_PLAN
+    # every variable is bound by a precondition and no rule builds names: a proof (issue 9)
+    assert result.status is PlanStatus.UNSOLVABLE
     assert "unsolvable" in result.reason
 
 

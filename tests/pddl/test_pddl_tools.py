@@ -61,9 +61,9 @@ def test_fast_downward_plans_the_export(example: str, tmp_path: Path) -> None:
 
 
 @needs_pyperplan
-@pytest.mark.parametrize(
-    "example", [pytest.param("cranfield", marks=pytest.mark.slow), "pin-kitting"]
-)
+# Cranfield's sound export (issue 9: every name Find can find may be grasped, 268 actions) is
+# beyond pyperplan's pure-Python GBF in minutes; Fast Downward plans it in tests/pddl
+@pytest.mark.parametrize("example", ["pin-kitting"])
 def test_pyperplan_plans_the_export(example: str, tmp_path: Path) -> None:
     domain, problem, names = _export(example, tmp_path)
     assert PYPERPLAN is not None

@@ -16,22 +16,24 @@ from symbiont.planning.validate import validate_plan
 from conftest import CRANFIELD_SEED, EXAMPLES, ProblemFactory, load_example
 
 
-def test_cranfield_grounds_only_what_the_goal_needs() -> None:
+def test_cranfield_grounds_what_the_goal_may_need() -> None:
     task = ground(load_example("cranfield").problem)
     names = {str(a) for a in task.atoms}
     # string-built names of 2.3.7 are found from the goal
     assert "At(Hand,Casing_1_center_hole>Hover_pos)" in names
     assert "Found(Casing_1_center_hole>Hover_pos)" in names
     assert "At(Hand,Peg:Hover_pos)" in names
-    # per part: Find and Move_Arm to it and to its target, Grasp, Release, Place or Insert
     kinds: dict[str, int] = {}
     for a in task.actions:
         kinds[a.step.name.name] = kinds.get(a.step.name.name, 0) + 1
+    # the goal fixes what is Placed and Inserted; Release adds Handempty, which Grasp needs, so
+    # every name of the job's 55 that Find and Move_Arm can reach may be grasped and released
+    assert task.universe == 165 and not task.complete
     assert kinds == {
-        "Find": 34,
-        "Move_Arm": 34,
-        "Grasp": 17,
-        "Release": 17,
+        "Find": 68,
+        "Move_Arm": 72,
+        "Grasp": 55,
+        "Release": 55,
         "Place": 4,
         "Insert": 13,
         "Complete_Assembly": 1,
@@ -43,7 +45,7 @@ def test_wildcard_delete_removes_every_tracked_match() -> None:
     task = ground(load_example("cranfield").problem)
     move = next(a for a in task.actions if a.step.name.name == "Move_Arm")
     deleted = {str(task.atoms[i]) for i in move.delete}
-    assert len(deleted) == 34 and all(d.startswith("At(Hand,") for d in deleted)
+    assert len(deleted) == 72 and all(d.startswith("At(Hand,") for d in deleted)
 
 
 def test_typed_variables_range_over_their_objects() -> None:

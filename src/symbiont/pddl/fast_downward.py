@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 from symbiont.language.lexer import Source
 from symbiont.pddl.errors import PddlError
-from symbiont.planning.grounding import GroundingError, ground
+from symbiont.planning.grounding import OUTSIDE, GroundingError, ground
 from symbiont.planning.problem import (
     Limits,
     PlanningProblem,
@@ -48,8 +48,8 @@ NOT_INSTALLED = "Fast Downward is not installed: pip install 'symbiont[fd]'"
 PLAN_FILE = "plan"
 
 _FAILURES: dict[int, tuple[PlanStatus, str]] = {
-    10: (PlanStatus.NO_PLAN, "Fast Downward's translator proved the task unsolvable"),
-    11: (PlanStatus.NO_PLAN, "Fast Downward's search proved the task unsolvable"),
+    10: (PlanStatus.UNSOLVABLE, "Fast Downward's translator proved the task unsolvable"),
+    11: (PlanStatus.UNSOLVABLE, "Fast Downward's search proved the task unsolvable"),
     12: (PlanStatus.NO_PLAN, "Fast Downward's incomplete search ended without a plan"),
     13: (PlanStatus.NO_PLAN, "Fast Downward found no plan within its cost bound"),
     20: (PlanStatus.LIMIT, "Fast Downward's translator ran out of memory"),
@@ -124,6 +124,9 @@ class FastDownwardPlanner:
                 return self._read(problem, export, folder)
             if code in _FAILURES:
                 status, why = _FAILURES[code]
+                if status is PlanStatus.UNSOLVABLE and not task.complete:
+                    status = PlanStatus.NO_PLAN
+                    why += f" over its universe of {task.universe} terms ({OUTSIDE})"
                 return self._result(problem, status, f"{why} (exit {code})")
             last = next((ln for ln in reversed(output.splitlines()) if ln.strip()), "")
             how = f"was stopped by signal {-code}" if code < 0 else f"failed (exit {code})"

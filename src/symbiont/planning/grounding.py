@@ -1,31 +1,38 @@
 """Goal-directed grounding: the finite task that a search planner explores.
 
 The report's language lets ``Find(*object)`` find anything and ``Move_Arm`` go anywhere, and
-builds names from strings (``Casing1:Hover_pos``), so the ground task is not the cross product
-of rules and objects; it is derived from the goal. Two analyses run to a common fixpoint:
+builds names from strings (``Casing1:Hover_pos``), so its ground task is infinite: rules that
+append and strip text after a variable can even count. The search planners therefore plan over
+a finite **universe of ground terms** (``universe``, defined in ``docs/decisions.md``): the
+constants written in the state, the goal, the rules and the object types, every name that
+stripping a rule's text off one of them leaves, and those names with one rule text appended.
 
-* **relevance**, backward from the goal: an operator is relevant when an ADD LIST condition
-  matches a relevant condition (2.3.5); what that match binds instantiates the rule (2.3.7), and
-  its preconditions become relevant in turn;
-* **reachability**, forward and delete-relaxed from the environmental state: variables the
-  match leaves free are bound by joining the preconditions against the reachable conditions
-  (2.3.1); a ``#Type`` variable still free ranges over the objects of its type (2.2.4).
+The ground task has three passes, each sound over the universe:
 
-An operator that neither analysis can instantiate (a ``*`` variable bound by nothing) is left out
-and listed in ``GroundTask.skipped``. Actions whose preconditions are not relaxed-reachable are
-pruned, then relevance is recomputed over what remains, so a state need only track the
-conditions some kept action needs or the goal asks for. A precondition with ``-`` becomes one
-ground action per condition that can witness it; a DELETE condition with ``-`` deletes every
-tracked condition it matches (2.3.2).
+1. **Relevance**, lifted, backward from the goal and complete before anything else: an operator
+   is relevant when an ADD LIST condition unifies with a relevant pattern (2.3.5); what the
+   match binds instantiates the rule (2.3.7) and each precondition becomes a relevant pattern,
+   its free variables ranging over anything (so an order of preconditions never matters).
+2. **Reachability**, forward and delete-relaxed from the environmental state, over the relevant
+   operator uses only: variables are bound by joining every precondition against the reachable
+   conditions (2.3.1); a variable that no precondition binds ranges over the universe, a
+   ``#Type`` variable over the objects of its type (2.2.4). Every value is a term of the universe.
+3. **Ground relevance**: the actions that add no condition the goal or a kept action needs are
+   dropped. A precondition with ``-`` becomes one ground action per condition that can witness
+   it; a DELETE condition with ``-`` deletes every tracked condition it matches (2.3.2).
 
-Removing actions that add no relevant condition keeps every plan valid (STRIPS preconditions are
-positive), so the ground task has a plan exactly when the problem has one.
+What is proved (``docs/decisions.md``): an action of the job whose parameters are terms of the
+universe and that some plan needs is in the ground task, so the ground task has a plan exactly
+when the job has a plan whose parameters are terms of the universe. When no rule builds names
+and every ``*`` variable of every rule occurs in a precondition (every imported PDDL task), every
+plan's parameters are terms of the universe (``GroundTask.complete``), and "no ground plan" is
+a proof that the job has no plan.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 from symbiont.errors import SymbiontError
@@ -36,11 +43,13 @@ from symbiont.planning.steps import (
     UninstantiableError,
     instantiate,
     matches_pattern,
-    substitute,
     use_of,
 )
-from symbiont.planning.unify import Unifier, resolve_condition
+from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.world import WorldModel, matches
+
+OUTSIDE = "a plan with parameters outside the universe may exist: docs/decisions.md"
+"""Said when a ground task over a universe that may not hold every plan has no plan."""
 
 
 class GroundingError(SymbiontError):
@@ -74,9 +83,71 @@ class GroundTask:
     init: frozenset[int]
     goal: tuple[int, ...]
     skipped: tuple[str, ...] = ()
+    universe: int = 0
+    """How many ground terms the parameters ranged over."""
+    complete: bool = False
+    """True when every plan of the job has its parameters in the universe, so that the ground
+    task having no plan proves the job has none (no rule builds names, every ``*`` variable
+    occurs in a precondition)."""
 
     def index(self) -> dict[Condition, int]:
         return {a: i for i, a in enumerate(self.atoms)}
+
+
+@dataclass(frozen=True, slots=True)
+class Universe:
+    """The finite universe of ground terms of a job (``docs/decisions.md``)."""
+
+    terms: frozenset[str]
+    texts: frozenset[str]
+    """The literal texts the rules write after variables, and what is left of one such text
+    after another is taken off its end."""
+    complete: bool
+    """No rule builds names and every ``*`` variable occurs in a precondition."""
+
+
+def universe(problem: PlanningProblem) -> Universe:
+    """The constants of the job, what stripping rule texts leaves of them, plus one text more."""
+    constants: dict[str, None] = {}
+    written: dict[str, None] = {}
+    complete = True
+    for c in _conditions(problem):
+        for a in c.args:
+            if type(a) is str:
+                constants.setdefault(a)
+            elif type(a) is VarRef and a.suffix:
+                written.setdefault(a.suffix)
+                complete = False
+    for objects in problem.types.objects_of.values():
+        constants.update(dict.fromkeys(objects))
+    for op in problem.rules:
+        in_pre = {v for p in op.preconditions for v in p.variables()}
+        if any(v.type is None and v not in in_pre for v in op.variables()):
+            complete = False
+    texts = set(written)
+    texts.update(s[: len(s) - len(t)] for s in written for t in written if s != t and s.endswith(t))
+    stripped: set[str] = set()
+    todo = list(constants)
+    while todo:
+        name = todo.pop()
+        if name in stripped:
+            continue
+        stripped.add(name)
+        todo.extend(
+            name[: len(name) - len(t)] for t in texts if len(name) > len(t) and name.endswith(t)
+        )
+    terms = stripped | {c + t for c in stripped for t in texts}
+    return Universe(frozenset(terms), frozenset(texts), complete)
+
+
+def _conditions(problem: PlanningProblem) -> Iterator[Condition]:
+    yield from problem.state
+    yield problem.goal
+    for op in problem.rules:
+        yield op.header
+        yield from op.preconditions
+        yield from op.add_list
+        yield from op.delete_list
 
 
 def ground(
@@ -84,85 +155,159 @@ def ground(
     max_atoms: int = 2_000_000,
     costs: dict[str, float] | None = None,
 ) -> GroundTask:
-    """The relevant, reachable ground task of ``problem``."""
-    steps, skipped = _candidate_steps(problem, max_atoms)
-    steps = _reachable(steps, problem.state)
-    return _number(problem, steps, skipped, costs or {})
-
-
-def _candidate_steps(
-    problem: PlanningProblem, max_atoms: int
-) -> tuple[list[PlanStep], tuple[str, ...]]:
-    """Relevance and reachability to a common fixpoint (ground steps, not yet pruned)."""
+    """The relevant, reachable ground task of ``problem`` over its universe."""
+    terms = universe(problem)
     unifier = Unifier(problem.types)
+    uses = _relevant_uses(problem, terms, unifier, max_atoms)
+    steps, skipped = _reachable_steps(problem, uses, terms, unifier, max_atoms)
+    steps = _reachable(steps, problem.state)
+    return _number(problem, steps, tuple(skipped), costs or {}, terms)
+
+
+@dataclass(frozen=True, slots=True)
+class _Use:
+    """A relevant use of an operator: the pattern one of its ADD conditions unifies with."""
+
+    op: Operator
+    add: int
+    pattern: Condition
+    fixed: tuple[tuple[Variable, str], ...]
+
+
+_PATTERN_SCOPE = -2
+
+
+def _canonical(c: Condition, texts: frozenset[str]) -> Condition:
+    """``c`` with its variables renamed in order of appearance, unknown texts generalised.
+
+    A pattern ``*x`` + text matches what ends with the text; a text the rules do not write is
+    shortened to the longest written text it ends with (a weaker pattern), so patterns are
+    finitely many.
+    """
+    names: dict[Variable, Variable] = {}
+    args: list[Param] = []
+    for a in c.args:
+        if type(a) is VarRef:
+            v = names.get(a.variable)
+            if v is None:
+                v = names[a.variable] = Variable(f"_{len(names)}", a.variable.type, _PATTERN_SCOPE)
+            suffix = a.suffix
+            if suffix and suffix not in texts:
+                suffix = max((t for t in texts if suffix.endswith(t)), key=len, default="")
+            a = VarRef(v, suffix)
+        args.append(a)
+    return Condition(c.name, tuple(args))
+
+
+def _relevant_uses(
+    problem: PlanningProblem, terms: Universe, unifier: Unifier, max_atoms: int
+) -> list[_Use]:
+    """Backward from the goal: every operator use whose ADD condition meets a relevant pattern."""
+    goal = _canonical(problem.goal, terms.texts)
+    relevant: dict[Condition, None] = {goal: None}
+    queue = [goal]
+    uses: dict[tuple[int, int, Condition], _Use] = {}
+    by_name = problem.rules.by_added_name
+    while queue:
+        g = queue.pop()
+        for op, add in by_name.get(g.name, ()):
+            bound = unifier.unify(g, add, {})
+            if bound is None:
+                continue
+            fixed: dict[Variable, str] = {}
+            for v in op.variables():
+                value = resolve(VarRef(v), bound)
+                if type(value) is str:
+                    fixed[v] = value
+            if any(value not in terms.terms for value in fixed.values()):
+                continue  # no instance over the universe
+            k = op.add_list.index(add)
+            uses.setdefault((op.index, k, g), _Use(op, k, g, tuple(fixed.items())))
+            for p in op.preconditions:
+                q = _canonical(resolve_condition(p, bound), terms.texts)
+                if q not in relevant:
+                    relevant[q] = None
+                    queue.append(q)
+            if len(relevant) > max_atoms:
+                raise GroundingError(
+                    f"grounding {problem.goal} needs more than {max_atoms} relevant conditions"
+                )
+    return list(uses.values())
+
+
+def _reachable_steps(
+    problem: PlanningProblem,
+    uses: Sequence[_Use],
+    terms: Universe,
+    unifier: Unifier,
+    max_atoms: int,
+) -> tuple[list[PlanStep], dict[str, None]]:
+    """Forward, delete-relaxed: the instances of relevant uses whose preconditions are reached."""
     reach = WorldModel(problem.state)
-    own = {v: VarRef(Variable(v.name, v.type, -1, v.spelling)) for v in problem.goal.variables()}
-    relevant: dict[Condition, None] = {substitute(problem.goal, own): None}
-    steps: dict[tuple[int, Condition, tuple[Condition, ...]], PlanStep] = {}
+    steps: list[PlanStep] = []
+    seen: set[tuple[int, tuple[Param, ...]]] = set()
     skipped: dict[str, None] = {}
-    done: set[tuple[Condition, int, int]] = set()
-    rules = problem.rules
+    needs = [{p.name for p in u.op.preconditions} for u in uses]
+    lifted = {u.op.index: use_of(u.op, {}) for u in uses}
+    changed: set[str] | None = None  # None: the first round, every use
     while True:
-        grown = False
-        for g in list(relevant):
-            for op, add in rules.by_added_name.get(g.name, ()):
-                # A (goal, rule) pair is worth redoing while reachability still grows.
-                key = (g, op.index, len(reach))
-                if key in done:
+        grown: set[str] = set()
+        for u, names in zip(uses, needs, strict=True):
+            if changed is not None and not (names & changed):
+                continue
+            op = u.op
+            variables = op.variables()
+            for binding in _instances(u, reach, unifier, terms, problem):
+                key = (op.index, tuple(binding[v] for v in variables))
+                if key in seen:
                     continue
-                done.add(key)
-                bound = unifier.unify(g, add, {})
-                if bound is None:
+                if (
+                    unifier.match_ground(
+                        u.pattern, resolve_condition(op.add_list[u.add], binding), {}
+                    )
+                    is None
+                ):
+                    continue  # another use's instance, or none
+                seen.add(key)
+                try:
+                    step, _ = instantiate(lifted[op.index], binding, problem.types)
+                except UninstantiableError as e:
+                    skipped.setdefault(str(e))
                     continue
-                local: dict[Variable, Param] = {
-                    k: v for k, v in bound.items() if k.scope == 0 and type(v) is str
-                }
-                for step in _extend(op, local, reach, unifier, problem, skipped):
-                    k = (op.index, step.name, step.preconditions)
-                    if k in steps:
-                        continue
-                    steps[k] = step
-                    grown = True
-                    for p in step.preconditions:
-                        relevant.setdefault(p)
-                    for a in step.add_list:
-                        reach.add(a)
-                    if len(relevant) + len(reach) > max_atoms:
-                        raise GroundingError(
-                            f"grounding {problem.goal} needs more than {max_atoms} conditions"
-                            f" (at {step.name}); the rules may build names without end"
-                        )
+                steps.append(step)
+                for a in step.add_list:
+                    if reach.add(a):
+                        grown.add(a.name)
+                if len(steps) + len(reach) > max_atoms:
+                    raise GroundingError(
+                        f"grounding {problem.goal} needs more than {max_atoms} conditions"
+                        f" and actions (at {step.name})"
+                    )
         if not grown:
-            return list(steps.values()), tuple(skipped)
+            return steps, skipped
+        changed = grown
 
 
-def _extend(
-    op: Operator,
-    local: dict[Variable, Param],
+def _instances(
+    use: _Use,
     reach: WorldModel,
     unifier: Unifier,
+    terms: Universe,
     problem: PlanningProblem,
-    skipped: dict[str, None],
-) -> Iterator[PlanStep]:
-    """Every instantiation of ``op`` that extends ``local`` over the reachable conditions."""
-    use = use_of(op, local)
-    conditions = (use.header, *use.preconditions, *use.add_list, *use.delete_list)
-    variables = list(dict.fromkeys(v for c in conditions for v in c.variables()))
-    typed = [v for v in variables if v.type is not None]
-    domains = [problem.types.objects_of.get(v.type or "", ()) for v in typed]
-    for objects in itertools.product(*domains):
-        chosen: dict[Variable, Param] = dict(zip(typed, objects, strict=True))
-        for binding in _join(use.preconditions, 0, reach, unifier, chosen):
-            free = [v for v in variables if v not in binding]
-            if free:
-                skipped.setdefault(f"{op.header}: {free[0]} is bound by no goal or condition")
-                continue
-            try:
-                step, _ = instantiate(use, binding, problem.types)
-            except UninstantiableError as e:
-                skipped.setdefault(str(e))
-                continue
-            yield step
+) -> Iterator[dict[Variable, Param]]:
+    """Full bindings of ``use`` over the universe under which every precondition is reached."""
+    variables = use.op.variables()
+    for binding in _join(use.op.preconditions, 0, reach, unifier, dict(use.fixed), terms.terms):
+        free = [v for v in variables if v not in binding]
+        if not free:
+            yield binding
+            continue
+        domains = [
+            problem.types.objects_of.get(v.type, ()) if v.type is not None else terms.terms
+            for v in free
+        ]
+        for values in itertools.product(*domains):
+            yield {**binding, **dict(zip(free, values, strict=True))}
 
 
 def _join(
@@ -171,19 +316,15 @@ def _join(
     reach: WorldModel,
     unifier: Unifier,
     binding: dict[Variable, Param],
+    terms: frozenset[str],
 ) -> Iterator[dict[Variable, Param]]:
-    """Bindings for the free variables of ``preconditions[i:]`` from reachable conditions."""
-    while i < len(preconditions) and not _has_variable(preconditions[i], binding):
-        i += 1
+    """Bindings under which every precondition from ``i`` on is a reached condition."""
     if i == len(preconditions):
         yield binding
         return
     for extra in matches(reach, preconditions[i], unifier, binding):
-        yield from _join(preconditions, i + 1, reach, unifier, {**binding, **extra})
-
-
-def _has_variable(c: Condition, binding: dict[Variable, Param]) -> bool:
-    return any(type(a) is VarRef and a.variable not in binding for a in c.args)
+        if all(v in terms for v in extra.values() if type(v) is str):
+            yield from _join(preconditions, i + 1, reach, unifier, {**binding, **extra}, terms)
 
 
 def _reachable(steps: list[PlanStep], state: Sequence[Condition]) -> list[PlanStep]:
@@ -224,13 +365,55 @@ def _holds_relaxed(p: Condition, reached: WorldModel) -> bool:
     return any(matches_pattern(p, c) for c in reached.candidates(p.name, p.args))
 
 
+def _witnesses(
+    p: Condition, reachable: WorldModel, cache: dict[Condition, list[Condition]]
+) -> list[Condition]:
+    """The reachable conditions that can stand for precondition ``p`` (itself unless ``-``)."""
+    if Wildcard.ANY not in p.args:
+        return [p]
+    w = cache.get(p)
+    if w is None:
+        found = reachable.candidates(p.name, p.args)
+        w = cache[p] = [c for c in found if matches_pattern(p, c)]
+    return w
+
+
+def _needed(
+    steps: Sequence[PlanStep],
+    goal_atoms: Iterable[Condition],
+    reachable: WorldModel,
+    cache: dict[Condition, list[Condition]],
+) -> tuple[list[PlanStep], dict[Condition, None]]:
+    """Ground relevance: the steps that add a condition the goal or a needed step needs."""
+    achievers: dict[Condition, list[int]] = {}
+    for i, s in enumerate(steps):
+        for a in s.add_list:
+            achievers.setdefault(a, []).append(i)
+    needed: dict[Condition, None] = dict.fromkeys(goal_atoms)
+    queue = list(needed)
+    kept: set[int] = set()
+    while queue:
+        q = queue.pop()
+        for i in achievers.get(q, ()):
+            if i in kept:
+                continue
+            kept.add(i)
+            for p in steps[i].preconditions:
+                for w in _witnesses(p, reachable, cache):
+                    if w not in needed:
+                        needed[w] = None
+                        queue.append(w)
+    return [s for i, s in enumerate(steps) if i in kept], needed
+
+
 def _number(
     problem: PlanningProblem,
     steps: list[PlanStep],
     skipped: tuple[str, ...],
     costs: dict[str, float],
+    terms: Universe,
 ) -> GroundTask:
-    """Number the conditions some kept step needs (or the goal asks for), and the steps."""
+    """Number the conditions some needed step needs (or the goal asks for), and the steps."""
     reachable = WorldModel(problem.state)
     for s in steps:
         for a in s.add_list:
@@ -242,19 +425,8 @@ def _number(
             for extra in matches(reachable, problem.goal, unifier, {})
         )
     )
-    needed: dict[Condition, None] = dict.fromkeys(goal_atoms)
     witnesses: dict[Condition, list[Condition]] = {}
-    for s in steps:
-        for p in s.preconditions:
-            if Wildcard.ANY in p.args:
-                w = witnesses.get(p)
-                if w is None:
-                    w = witnesses[p] = [
-                        c for c in reachable.candidates(p.name, p.args) if matches_pattern(p, c)
-                    ]
-                needed.update(dict.fromkeys(w))
-            else:
-                needed.setdefault(p)
+    steps, needed = _needed(steps, goal_atoms, reachable, witnesses)
     atoms = tuple(needed)
     index = {a: i for i, a in enumerate(atoms)}
     tracked = WorldModel(atoms)
@@ -281,11 +453,19 @@ def _number(
         # task stays linear in size; deleting then adding (2.3.2) keeps what is also added
         delete = parts[0] if len(parts) == 1 else tuple(dict.fromkeys(i for p in parts for i in p))
         choices = [
-            [index[w] for w in witnesses[p]] if Wildcard.ANY in p.args else [index[p]]
-            for p in s.preconditions
+            [index[w] for w in witnesses_of]
+            for witnesses_of in (_witnesses(p, reachable, witnesses) for p in s.preconditions)
         ]
         cost = costs.get(s.name.name, 1.0)
         for pre in itertools.product(*choices):
             actions.append(GroundAction(s, tuple(dict.fromkeys(pre)), add, delete, cost))
     init = frozenset(index[c] for c in problem.state if c in index)
-    return GroundTask(atoms, tuple(actions), init, tuple(index[g] for g in goal_atoms), skipped)
+    return GroundTask(
+        atoms,
+        tuple(actions),
+        init,
+        tuple(index[g] for g in goal_atoms),
+        skipped,
+        len(terms.terms),
+        terms.complete,
+    )

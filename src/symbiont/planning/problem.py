@@ -63,7 +63,11 @@ class PlanStatus(enum.Enum):
     SOLVED = "solved"
     """A plan was found; after its last step the goal is true."""
     NO_PLAN = "no-plan"
-    """The planner proved, or its method found, that it cannot reach the goal."""
+    """No plan was found, and none was proved impossible: the planner is incomplete (the goal
+    stack, 2.3.4), or it searched a finite universe of terms that may not hold every plan."""
+    UNSOLVABLE = "unsolvable"
+    """Proved: a complete planner over a sound grounding, with no limit hit, found that no
+    plan reaches the goal."""
     NEEDS_BACKTRACKING = "needs-backtracking"
     """2.3.4: the faithful goal-stack planner reached a point where backtracking is needed."""
     LIMIT = "limit"

@@ -34,7 +34,13 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
-from symbiont.planning.grounding import GroundAction, GroundingError, GroundTask, ground
+from symbiont.planning.grounding import (
+    OUTSIDE,
+    GroundAction,
+    GroundingError,
+    GroundTask,
+    ground,
+)
 from symbiont.planning.heuristics import INF, Estimate, Goal, RelaxedTask, h_ff, h_lmcut
 from symbiont.planning.problem import (
     Limits,
@@ -247,11 +253,23 @@ def _finish(
     if outcome.path is not None:
         steps = tuple(task.actions[a].step for a in outcome.path)
         return PlanResult(PlanStatus.SOLVED, name, problem.goal, steps, "", budget.expanded)
-    status = PlanStatus.LIMIT if outcome.limit else PlanStatus.NO_PLAN
-    reason = outcome.reason
-    if not outcome.limit:
-        reason = f"{problem.goal} cannot be reached from the environmental state: {reason}"
-    return PlanResult(status, name, problem.goal, (), reason, budget.expanded)
+    if outcome.limit:
+        return PlanResult(PlanStatus.LIMIT, name, problem.goal, (), outcome.reason, budget.expanded)
+    return _no_plan(name, problem, task, outcome.reason, budget.expanded)
+
+
+def _no_plan(
+    name: str, problem: PlanningProblem, task: GroundTask, why: str, expanded: int = 0
+) -> PlanResult:
+    """Unsolvable when the ground task is complete (a proof), else "no plan found" (2.3)."""
+    if task.complete:
+        reason = f"{problem.goal} cannot be reached from the environmental state: {why}"
+        return PlanResult(PlanStatus.UNSOLVABLE, name, problem.goal, (), reason, expanded)
+    reason = (
+        f"no plan found for {problem.goal} over its universe of {task.universe} terms: {why};"
+        f" {OUTSIDE}"
+    )
+    return PlanResult(PlanStatus.NO_PLAN, name, problem.goal, (), reason, expanded)
 
 
 def _ground(name: str, problem: PlanningProblem) -> GroundTask | PlanResult:
@@ -260,8 +278,7 @@ def _ground(name: str, problem: PlanningProblem) -> GroundTask | PlanResult:
     except GroundingError as e:
         return PlanResult(PlanStatus.LIMIT, name, problem.goal, reason=str(e))
     if not task.goal:
-        reason = f"{problem.goal} is not reachable from the environmental state"
-        return PlanResult(PlanStatus.NO_PLAN, name, problem.goal, reason=reason)
+        return _no_plan(name, problem, task, "no condition that meets it is reachable")
     return task
 
 
