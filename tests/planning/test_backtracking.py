@@ -183,7 +183,9 @@ Make_q PRECONDITIONS: END DELETE_LIST: P END ADD_LIST: Q END
 """
     result = PLANNER.plan(problem_from(rules, "Start", "G"))
     assert result.status is PlanStatus.NO_PLAN
-    assert result.reason.startswith("no plan achieves G: every alternative was tried (2.3.4)")
+    assert result.reason.startswith(
+        "no plan found for G: every alternative of the goal stack was tried (2.3.4)"
+    )
     assert "the first: step 4: the world model and goal stack are as before" in result.reason
     assert result.plan == () and result.iterations < 100
 
@@ -193,9 +195,10 @@ def test_exhausted_search_names_the_root_goal(problem_from: ProblemFactory) -> N
     result = PLANNER.plan(problem_from(rules, "Start", "Goal(Y)"))
     assert result.status is PlanStatus.NO_PLAN
     assert result.reason == (
-        "no plan achieves Goal(Y): every alternative was tried (2.3.4) after 2 goal-stack"
-        " cycles and 1 dead ends; the first: step 1: no operator has an ADD LIST condition"
-        " matching the goal Missing(X) (a precondition of Op)"
+        "no plan found for Goal(Y): every alternative of the goal stack was tried (2.3.4)"
+        " after 2 goal-stack cycles and 1 dead ends; the first: step 1: no operator has an ADD"
+        " LIST condition matching the goal Missing(X) (a precondition of Op); a plan that"
+        " interleaves goals may still exist (--planner search)"
     )
 
 

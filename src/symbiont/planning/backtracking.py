@@ -27,8 +27,9 @@ applied operator that did not make its goal true, a goal stack deeper than ``max
 of appearance -- is remembered by its 64-bit hash, and a state met again is a dead end (an
 ancestor, so a cycle, or explored and failed). So the search always ends: with a plan; with
 ``LIMIT`` at ``max_iterations`` goal-stack cycles or ``max_seconds``; or with ``NO_PLAN`` when
-every alternative has been tried. Where the faithful planner solves a job it meets no dead end,
-and this planner returns the very same plan.
+every alternative has been tried -- "no plan found", never "unsolvable": a goal stack achieves
+one goal at a time, so a plan that must interleave goals is beyond it (issue 9). Where the
+faithful planner solves a job it meets no dead end, and this planner returns the very same plan.
 
 The Sussman anomaly (examples/sussman) is why re-achieving is needed; reordering alone cannot
 solve it. A goal stack achieves each precondition completely before the next. With C on A,
@@ -391,7 +392,11 @@ class _Search:
             f" the first: {self.first_dead_end}"
         )
         status = PlanStatus.NO_PLAN
-        reason = f"no plan achieves {root}: every alternative was tried (2.3.4) {tried}"
+        # not a proof: a goal stack achieves one goal at a time and cannot interleave goals
+        reason = (
+            f"no plan found for {root}: every alternative of the goal stack was tried (2.3.4)"
+            f" {tried}; a plan that interleaves goals may still exist (--planner search)"
+        )
         if self.too_deep:
             status = PlanStatus.LIMIT
             reason = (

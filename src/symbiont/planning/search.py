@@ -42,6 +42,7 @@ from symbiont.planning.grounding import (
     ground,
 )
 from symbiont.planning.heuristics import INF, Estimate, Goal, RelaxedTask, h_ff, h_lmcut
+from symbiont.planning.improve import eliminate, shortcut
 from symbiont.planning.problem import (
     Limits,
     PlanningProblem,
@@ -319,9 +320,17 @@ class SearchPlanner:
 
     name = "search"
 
-    def __init__(self, slacks: Sequence[float] = (0.0, 2.0), stage_cap: int = 2000) -> None:
+    def __init__(
+        self,
+        slacks: Sequence[float] = (0.0, 2.0),
+        stage_cap: int = 2000,
+        second_opinion: float = 1.25,
+    ) -> None:
         self.slacks = tuple(slacks)
         self.stage_cap = stage_cap
+        self.second_opinion = second_opinion
+        self.window_cap = 200
+        """A plan longer than this many times h_FF of the start (+2) gets a whole-task search."""
 
     def focused(
         self,
@@ -340,11 +349,46 @@ class SearchPlanner:
         if isinstance(task, PlanResult):
             return task
         staged = self.staged(task, budget)
-        if staged.path is not None or staged.limit:
+        goal = _task_goal(task)
+        if staged.path is None and not staged.limit:
+            # a dead end of the stages: search the whole task from the start
+            staged = greedy(task.actions, len(task.atoms), task.init, goal, budget)
+        if staged.path is None:
             return _finish(self.name, problem, task, staged, budget)
-        # a dead end of the stages: search the whole task from the start
-        whole = greedy(task.actions, len(task.atoms), task.init, _task_goal(task), budget)
-        return _finish(self.name, problem, task, whole, budget)
+        path = eliminate(task.actions, task.init, goal, staged.path)
+        relaxed = h_ff(RelaxedTask.of(task), task.init).value
+        limit, seconds = budget.limits.max_iterations, budget.limits.max_seconds
+        if len(path) > self.second_opinion * relaxed + 2 and budget.expanded < limit:
+            # much longer than the relaxed plan: the agenda's order may have cost steps, and
+            # A* with h_FF over the whole task, bounded by expansions, may find a shorter plan
+            cap = min(10 * len(path) + 100, limit - budget.expanded)
+            local = Budget(Limits(cap, budget.limits.max_depth, seconds), budget.start)
+            other = astar(task.actions, len(task.atoms), task.init, goal, local, h_ff)
+            budget.expanded += local.expanded
+            if other.path is not None:
+                shorter = eliminate(task.actions, task.init, goal, other.path)
+                if len(shorter) < len(path):
+                    path = shorter
+        if len(path) > self.second_opinion * relaxed + 2 and budget.expanded < limit:
+            path = shortcut(task.actions, task.init, goal, path, self._window(task, budget))
+        return _finish(self.name, problem, task, Outcome(path), budget)
+
+    def _window(
+        self, task: GroundTask, budget: Budget
+    ) -> Callable[[State, frozenset[int], int], Sequence[int] | None]:
+        """A* with h_FF to a window's target, bounded by ``window_cap`` expansions."""
+        limits = budget.limits
+
+        def search(state: State, target: frozenset[int], longest: int) -> Sequence[int] | None:
+            cap = min(self.window_cap, limits.max_iterations - budget.expanded)
+            if cap <= 0:
+                return None
+            local = Budget(Limits(cap, longest, limits.max_seconds), budget.start)
+            found = astar(task.actions, len(task.atoms), state, (target,), local, h_ff)
+            budget.expanded += local.expanded
+            return found.path
+
+        return search
 
     def staged(self, task: GroundTask, budget: Budget) -> Outcome:
         index = {id(a): i for i, a in enumerate(task.actions)}
