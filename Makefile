@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test soak lint bench clean
+.PHONY: run test soak fuzz lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,12 @@ test: $(STAMP)
 
 soak: $(STAMP)
 	$(BIN)/python benchmarks/soak.py
+
+# differential planner tests at scale (issue 9): 20,000 report jobs, 300 imported PDDL tasks,
+# 200 through Fast Downward
+fuzz: $(STAMP)
+	SYMBIONT_DIFFERENTIAL_EXAMPLES=20000 SYMBIONT_DIFFERENTIAL_PDDL=300 \
+	SYMBIONT_DIFFERENTIAL_FD=100 $(BIN)/python -m pytest -q tests/planning/test_differential.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
