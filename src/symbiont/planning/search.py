@@ -355,11 +355,12 @@ class SearchPlanner:
             staged = greedy(task.actions, len(task.atoms), task.init, goal, budget)
         if staged.path is None:
             return _finish(self.name, problem, task, staged, budget)
-        path = eliminate(task.actions, task.init, goal, staged.path)
+        path: tuple[int, ...] = staged.path
         relaxed = h_ff(RelaxedTask.of(task), task.init).value
         limit, seconds = budget.limits.max_iterations, budget.limits.max_seconds
         if len(path) > self.second_opinion * relaxed + 2 and budget.expanded < limit:
-            # much longer than the relaxed plan: the agenda's order may have cost steps, and
+            # much longer than the relaxed plan: the agenda's order may have cost steps
+            path = eliminate(task.actions, task.init, goal, path)
             # A* with h_FF over the whole task, bounded by expansions, may find a shorter plan
             cap = min(10 * len(path) + 100, limit - budget.expanded)
             local = Budget(Limits(cap, budget.limits.max_depth, seconds), budget.start)
@@ -369,8 +370,8 @@ class SearchPlanner:
                 shorter = eliminate(task.actions, task.init, goal, other.path)
                 if len(shorter) < len(path):
                     path = shorter
-        if len(path) > self.second_opinion * relaxed + 2 and budget.expanded < limit:
-            path = shortcut(task.actions, task.init, goal, path, self._window(task, budget))
+            if budget.expanded < limit:
+                path = shortcut(task.actions, task.init, goal, path, self._window(task, budget))
         return _finish(self.name, problem, task, Outcome(path), budget)
 
     def _window(
