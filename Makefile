@@ -4,20 +4,30 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test soak fuzz lint bench clean
+.PHONY: browser run test soak fuzz lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev,fd]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,fd,web]'
 	touch $(STAMP)
 
 run: $(STAMP)
 	$(BIN)/symbiont plan examples/cranfield
 	$(BIN)/symbiont run examples/cranfield --approve --gantt runs/cranfield-gantt.png --report runs/cranfield-report.json
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
+
+# The browser tests drive Debian's chromium (never a browser build of Playwright's): as root,
+# install it when missing; otherwise those tests skip and say why.
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo 'installing chromium for the browser tests (apt-get)'; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
+	      >/dev/null 2>&1 || echo 'chromium could not be installed: the browser tests will skip'; \
+	  else echo 'chromium is not installed and this is not root: the browser tests will skip'; fi; }
 
 soak: $(STAMP)
 	$(BIN)/python benchmarks/soak.py

@@ -28,6 +28,7 @@ from symbiont.bus.messages import (
     JobFileData,
     Message,
     ModuleStatus,
+    OperatorAction,
     OptionData,
     Override,
     Overrun,
@@ -234,6 +235,14 @@ EXAMPLES: tuple[Message, ...] = (
         sender=HUMAN_INTERFACE,
         correlation_id="automated_monitor#1",
         decision="replan",
+    ),
+    OperatorAction(
+        time_s=33.0,
+        sender=HUMAN_INTERFACE,
+        action="decide",
+        source="web:3f2a9c1e",
+        subtask_id=8,
+        detail="replan",
     ),
     ReallocateRequested(
         time_s=33.0,

@@ -20,6 +20,7 @@ from symbiont.bus.messages import (
     CHECKS,
     DECISIONS,
     MESSAGE_TYPES,
+    OPERATOR_ACTIONS,
     REPLY_TYPES,
     Discrepancy,
     Dispatch,
@@ -48,6 +49,7 @@ CONSTRAINED: dict[str, st.SearchStrategy[Any]] = {
     "sender": st.text(min_size=1, max_size=12),
     "decision": st.sampled_from(DECISIONS),
     "check": st.sampled_from(CHECKS),
+    "action": st.sampled_from(OPERATOR_ACTIONS),
 }
 
 

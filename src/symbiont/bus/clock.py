@@ -78,6 +78,58 @@ class RealClock:
             self._sleep(delay)
 
 
+class PacedClock(RealClock):
+    """Job time for a run on the wall clock that a person takes part in.
+
+    Two paces. Simulated (``live`` false): time moves only to the next event, as the
+    ``VirtualClock``'s, but each step takes its length divided by ``speed`` on the wall
+    clock -- the simulated resources' durations scaled, as ``RealClock(speed)``, without
+    the computing in between counting as job time; and while the run waits for an answer,
+    job time stands still. Live (``live`` true): job time is wall time, one second a second,
+    while a person performs a subtask or is asked (their time is real, and so are the
+    Monitor's overrun checks on it). ``set_live`` switches from now on.
+    """
+
+    def __init__(
+        self,
+        speed: float = 1.0,
+        *,
+        monotonic: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        super().__init__(speed, monotonic=monotonic, sleep=sleep)
+        self.live = False
+        self._now = 0.0
+        self._wall = self._start
+        """The wall time at which the job time was ``_now``."""
+
+    def now(self) -> float:
+        if self.live:
+            return self._now + (self._monotonic() - self._wall)
+        return self._now
+
+    def set_live(self, live: bool) -> None:
+        self._now = self.now()
+        self._wall = self._monotonic()
+        self.live = live
+
+    def wall_seconds_until(self, t: float) -> float:
+        """How long, on the wall clock, until job time ``t`` is due at the current pace."""
+        if self.live:
+            return max(0.0, t - self.now())
+        return max(0.0, self._wall + (t - self._now) / self.speed - self._monotonic())
+
+    def advance_to(self, t: float) -> None:
+        """Sleep until job time ``t`` is due, then (simulated) step there."""
+        _check_time(t)
+        delay = self.wall_seconds_until(t)
+        if delay > 0:
+            self._sleep(delay)
+        if not self.live and t > self._now:
+            self._now = float(t)
+            self._wall = self._monotonic()
+
+
 def _check_time(t: float) -> None:
     if not math.isfinite(t):
         raise ClockError(f"a clock time must be a finite number of seconds, not {t!r}")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import queue
 import random
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -30,12 +31,56 @@ from symbiont.planning.steps import apply_lists
 from symbiont.planning.world import WorldModel
 
 
-class Scheduler:
-    """Timed callbacks over one clock; the bus is drained before each next event."""
+class Inbox:
+    """What comes into a run from outside it (a person's Done at a web page, their answer):
+    callbacks posted from any thread, run on the run's own thread by the ``Scheduler`` or by
+    whoever waits for an answer there. The bus stays single-threaded."""
 
-    def __init__(self, clock: Clock, bus: Transport) -> None:
+    def __init__(self) -> None:
+        self._queue: queue.SimpleQueue[Callable[[], None]] = queue.SimpleQueue()
+
+    def post(self, callback: Callable[[], None]) -> None:
+        """Run ``callback`` on the run's thread (safe from any thread)."""
+        self._queue.put(callback)
+
+    def wait(self, timeout: float | None) -> Callable[[], None] | None:
+        """The next posted callback, waiting up to ``timeout`` seconds (None: for ever)."""
+        try:
+            if timeout is None:
+                while True:  # in slices, so that a signal is handled while nothing comes
+                    try:
+                        return self._queue.get(timeout=0.5)
+                    except queue.Empty:
+                        continue
+            return self._queue.get(timeout=max(0.0, timeout)) if timeout > 0 else None
+        except queue.Empty:
+            return None
+
+    def drain(self) -> int:
+        """Run every callback posted so far; how many ran."""
+        n = 0
+        while True:
+            try:
+                callback = self._queue.get_nowait()
+            except queue.Empty:
+                return n
+            callback()
+            n += 1
+
+
+class Scheduler:
+    """Timed callbacks over one clock; the bus is drained before each next event.
+
+    With an ``Inbox`` the run also takes what comes from outside: while a resource ``hold``s
+    the run (a person performing a subtask), it waits for the inbox rather than ending, and
+    it wakes for the inbox while it waits for the next timed event on the wall clock.
+    """
+
+    def __init__(self, clock: Clock, bus: Transport, inbox: Inbox | None = None) -> None:
         self.clock = clock
         self.bus = bus
+        self.inbox = inbox
+        self.holds = 0
         self._queue: list[tuple[float, int, Callable[[], None]]] = []
         self._order = itertools.count()
 
@@ -44,6 +89,13 @@ class Scheduler:
 
     def after(self, delay: float, callback: Callable[[], None]) -> None:
         self.at(self.clock.now() + delay, callback)
+
+    def hold(self) -> None:
+        """Something outside the run will post to the inbox: do not end before it does."""
+        self.holds += 1
+
+    def release(self) -> None:
+        self.holds = max(0, self.holds - 1)
 
     def next_time(self) -> float | None:
         """When the next timed event is due; ``None`` if there is none."""
@@ -71,6 +123,8 @@ class Scheduler:
         """
         for _ in range(limit):
             self.bus.run_until_idle()
+            if self.inbox is not None and self._from_outside():
+                continue
             if sync is None:
                 if not self._queue:
                     return
@@ -90,6 +144,25 @@ class Scheduler:
             else:
                 self.bus.wait(0.05)  # nothing due anywhere: a module is gone, or a person asked
         raise RuntimeError(f"the simulation did not settle in {limit} events")
+
+    def _from_outside(self) -> bool:
+        """Run what came in; else wait for it until the next timed event is due. Whether
+        anything ran (the caller then delivers its messages first)."""
+        assert self.inbox is not None
+        if self.inbox.drain():
+            return True
+        if not self._queue:
+            if not self.holds:
+                return False
+            callback = self.inbox.wait(None)
+        else:
+            until = getattr(self.clock, "wall_seconds_until", None)
+            delay = until(self._queue[0][0]) if until is not None else 0.0
+            callback = self.inbox.wait(min(delay, 3600.0)) if delay > 0 else None
+        if callback is None:
+            return False
+        callback()
+        return True
 
 
 class Barrier(Protocol):

@@ -48,6 +48,7 @@ from symbiont.bus.messages import (
     PlanRevised,
     SubtaskCompleted,
     SubtaskData,
+    SubtaskFailed,
     SubtaskInterrupted,
     WorldModelUpdated,
 )
@@ -98,6 +99,7 @@ class Executive:
         self.held: Callable[[], None] | None = None
         self.in_flight: Dispatch | None = None
         bus.subscribe(SubtaskCompleted, self.completed)
+        bus.subscribe(SubtaskFailed, self.gave_up)
         if options.monitored:
             bus.subscribe(WorldModelUpdated, self.recorded)
             bus.subscribe(SubtaskInterrupted, self.interrupted)
@@ -256,6 +258,15 @@ class Executive:
         )
         self.index += 1
         self.dispatch_next()
+
+    def gave_up(self, message: SubtaskFailed) -> None:
+        """A resource gave the subtask up: the Monitor asks the human what now (3.2.1);
+        without a Monitor the job stops."""
+        if self.finished or self.options.monitored or self.index >= len(self.subtasks):
+            return
+        subtask = self.subtasks[self.index]
+        if message.subtask_id == subtask.id:
+            self.abort(f"subtask {subtask.id} {subtask.name} failed on {message.resource}")
 
     def recorded(self, message: WorldModelUpdated) -> None:
         """The Monitor accepted the current subtask and updated the world model."""

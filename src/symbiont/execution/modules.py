@@ -209,11 +209,12 @@ class HumanInterface:
         bus.respond(HumanDecisionRequested, self.decide)
 
     def decide(self, request: HumanDecisionRequested) -> Reply:
+        decision = self.decider(request)  # then the time: the answer is sent when given
         return HumanDecision(
             time_s=self.clock.now(),
             sender=HUMAN_INTERFACE,
             correlation_id=request.correlation_id,
-            decision=self.decider(request),
+            decision=decision,
         )
 
     def approve(self, request: ApprovalRequested) -> Reply:

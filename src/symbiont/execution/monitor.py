@@ -48,6 +48,7 @@ from symbiont.bus.messages import (
     AllocationProposed,
     AllocationRequested,
     ApprovalRequested,
+    Assignment,
     Discrepancy,
     Dispatch,
     ExpectedReading,
@@ -62,6 +63,7 @@ from symbiont.bus.messages import (
     ReallocateRequested,
     SensorReading,
     SubtaskCompleted,
+    SubtaskFailed,
     SubtaskInterrupted,
     WorldModelUpdated,
 )
@@ -157,6 +159,7 @@ class AutomatedMonitor:
         bus.subscribe(PlanReady, self.plan_ready)
         bus.subscribe(Dispatch, self.dispatched)
         bus.subscribe(SubtaskCompleted, self.completed)
+        bus.subscribe(SubtaskFailed, self.failed)
 
     # -- the plan -----------------------------------------------------------------------------
 
@@ -524,9 +527,10 @@ class AutomatedMonitor:
         kind: str,
         tree: TaskTree,
         steps: Sequence[PlanStep],
-        proposal: AllocationProposed,
+        proposal: AllocationProposed | tuple[Assignment, ...],
         incident: Incident,
     ) -> None:
+        assignments = proposal if isinstance(proposal, tuple) else proposal.assignments
         self._adopt(tree, steps)
         self.running = None
         emt = build_emt(steps)
@@ -538,7 +542,7 @@ class AutomatedMonitor:
                 plan=tuple(str(s.name) for s in steps),
                 emt=emt_data(emt),
                 task_tree=tree_data(tree),
-                assignments=proposal.assignments,
+                assignments=assignments,
                 continuing_spans=spans_data(emt),
                 reason=incident.recovery,
                 latency_s=incident.latency_s,
@@ -608,6 +612,44 @@ class AutomatedMonitor:
             apply_lists(s.delete_list, s.add_list, world)
             done.append(s)
         return tuple(done)
+
+    def failed(self, m: SubtaskFailed) -> None:
+        """A resource gave the subtask up (a person at the page said Failed): a problem the
+        human decides on, like a discrepancy (3.2.1). ``ignore`` tries it again as it is;
+        ``reallocate`` gives it to another resource; ``replan`` reads the cell and recovers
+        from the start of the subtask (3.3)."""
+        run = self.running
+        if run is None or run.stopped or m.subtask_id != run.subtask.id:
+            return
+        elapsed = self.clock.now() - run.start_s
+        if self.learn is not None:
+            self.learn(
+                observation_of(
+                    run.dispatch,
+                    SubtaskCompleted(
+                        time_s=self.clock.now(), sender=AUTOMATED_MONITOR,
+                        subtask_id=m.subtask_id, resource=m.resource, actual_s=elapsed,
+                        outcome="failure",
+                    ),
+                ),
+                m,
+            )  # fmt: skip
+        incident = Incident(self.clock.now(), run.subtask.id, "failed", "", detail=m.reason)
+        self.incidents.append(incident)
+        problem = f"subtask {run.subtask.id} failed on {m.resource}" + (
+            f": {m.reason}" if m.reason else ""
+        )
+        if self._ask(run, incident, problem, "") != "ignore":
+            return
+        # try again: the same subtask on the same resource, from where the cell is now
+        self._correct_world()
+        first = self.first_step[run.subtask.id]
+        index = self.subtasks.index(run.subtask)
+        tree = TaskTree(self.job.name, tuple(self.subtasks[index:]))
+        d = run.dispatch
+        again = Assignment(d.subtask_id, d.resource, d.expected_s, None, None, "tried again")
+        incident.recovery = f"tried again on {d.resource}"
+        self._revise("retry", tree, self.steps[first:], (again,), incident)
 
     def completed(self, m: SubtaskCompleted) -> None:
         run = self.running

@@ -46,7 +46,7 @@ from symbiont.bus.messages import (
     WorldModelUpdated,
 )
 from symbiont.errors import ResourcesError
-from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
+from symbiont.execution.cell import Inbox, Scheduler, SimulatedResource, SimulatedWorld
 from symbiont.execution.convert import conditions_from, patterns_from, tree_from_data
 from symbiont.execution.executive import Executive, ExecutiveOptions
 from symbiont.execution.header import run_started
@@ -59,6 +59,7 @@ from symbiont.execution.modules import (
     approve_all,
 )
 from symbiont.execution.monitor import AutomatedMonitor, Incident, MonitorOptions
+from symbiont.execution.person import PersonResource
 from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
 from symbiont.job import Job
 from symbiont.monitoring.sensor_model import SensorModel
@@ -221,6 +222,9 @@ def run_job(
     run_id: str | None = None,
     bus: Transport | None = None,
     external: tuple[str, ...] = (),
+    inbox: Inbox | None = None,
+    people: Mapping[str, Callable[[PersonResource], None]] = {},  # noqa: B006 -- read only
+    attach: Callable[[Transport], None] | None = None,
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell.
 
@@ -234,9 +238,14 @@ def run_job(
     none: a ``ZenohBus`` runs them all on Zenoh in this process, each announced by its module
     name). ``external`` names resources of the cell that run in processes of their own
     (``symbiont serve robot``) on that ``ZenohBus``: they are not simulated here, the clock
-    waits for them (``symbiont.execution.sync``) and dispatching stops while one is gone."""
+    waits for them (``symbiont.execution.sync``) and dispatching stops while one is gone.
+    ``people`` names the resources a person performs (``PersonResource``, each passed to its
+    function to be told Done or Failed); ``inbox`` is how what they say reaches the run;
+    ``attach`` is given the run's bus first (a human interface that publishes on it)."""
     clock = clock or VirtualClock()
     bus = bus if bus is not None else InProcessBus()
+    if attach is not None:
+        attach(bus)
     hosted = (*MODULES, *(("monitor",) if monitoring is not None else ()))
     modules = tuple(m for m in hosted if m not in external)
     announce = getattr(bus, "announce", None)
@@ -281,7 +290,7 @@ def run_job(
 
     if external:
         bus.subscribe(SubtaskCompleted, performed)  # first: the world changes, then it is seen
-    scheduler = Scheduler(clock, bus)
+    scheduler = Scheduler(clock, bus, inbox)
     world = SimulatedWorld(job.problem.state)
     rng = random.Random(seed)
     JobPlannerModule(bus, clock, job, limits or Limits())
@@ -316,8 +325,11 @@ def run_job(
     simulated = {
         r.name: SimulatedResource(r, bus, scheduler, random.Random(seeds[r.name]), perform)
         for r in cell
-        if r.name not in external
+        if r.name not in external and r.name not in people
     }
+    for r in cell:
+        if r.name in people:
+            people[r.name](PersonResource(r, bus, scheduler, perform))
     if monitoring is not None:
         sensors = SimulatedSensors(
             monitoring.model,

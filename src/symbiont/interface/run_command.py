@@ -2,7 +2,8 @@
 
     symbiont run JOB [--approve] [--policy NAME] [--planner NAME] [--seed N]
                      [--realtime SPEED] [--gantt FILE.png] [--report FILE.json] [--runs DIR]
-                     [--scenario F] [--decide {ask,script}] [--no-monitor]
+                     [--scenario F] [--decide {ask,script,web}] [--no-monitor]
+                     [--web [--host H] [--port N] [--token T] [--human {sim,web}]]
                      [--learn FILE] [--no-learning] [--force] [--explore BUDGET] [--truth F]
                      [--bus {in-process,zenoh}] [--cell NAME] [--listen EP] [--connect EP]
 
@@ -21,7 +22,12 @@ give subtasks to a resource to learn, within BUDGET (a fraction of the expected 
 ``0.02``, or seconds, ``15s``), by Thompson draws seeded from ``--seed``. ``--truth FILE``
 gives the simulated human and robot the capabilities of another resources file; the DTA
 sees only the job's and what was learned, and the run reports the regret of the exploiting
-allocation under the truth. Exit 0 when the job completes, 1 when it is aborted, 2 on bad
+allocation under the truth.
+
+``--web`` makes a web page the human interface (``symbiont.interface.web``): it approves,
+answers the Monitor (``--decide web``, the default with ``--web``) and, with ``--human
+web``, performs the human's subtasks (Done / Failed), on the wall clock with the simulated
+resources ``--realtime`` times fast. Exit 0 when the job completes, 1 when it is aborted, 2 on bad
 input.
 """
 
@@ -46,6 +52,7 @@ if TYPE_CHECKING:
     from symbiont.execution.modules import Decider
     from symbiont.execution.run import Monitoring, RunSummary
     from symbiont.interface.terminal import Progress
+    from symbiont.interface.web import WebInterface
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
 
@@ -74,9 +81,30 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
     p.add_argument("--scenario", type=Path, help="faults to inject and the human's answers")
     p.add_argument(
         "--decide",
-        choices=("ask", "script"),
-        help="who answers the Automated Monitor: the human in the terminal, or the scenario"
-        " (default: ask without --approve when the scenario scripts no answers, else script)",
+        choices=("ask", "script", "web"),
+        help="who answers the Automated Monitor: the human in the terminal, the scenario, or"
+        " the web page (default: web with --web; else ask without --approve when the scenario"
+        " scripts no answers, else script)",
+    )
+    web = p.add_argument_group("the web page (pip install 'symbiont[web]')")
+    web.add_argument(
+        "--web", action="store_true", help="the human interface is a web page: print its URL"
+    )
+    web.add_argument(
+        "--host", default="127.0.0.1", help="address to serve on (another than loopback needs"
+        " the token)",
+    )  # fmt: skip
+    web.add_argument("--port", type=int, default=8765, help="port to serve on (0: any free)")
+    web.add_argument(
+        "--token", help="the page's access token (default $SYMBIONT_TOKEN; generated for a"
+        " non-loopback host)",
+    )  # fmt: skip
+    web.add_argument(
+        "--human",
+        choices=("sim", "web"),
+        default="sim",
+        help="who performs the human's subtasks: the simulated human, or the person at the"
+        " page (Done / Failed; wall clock, the simulated resources scaled by --realtime)",
     )
     p.add_argument("--no-monitor", action="store_true", help="run without the Automated Monitor")
     add_bus_arguments(p)
@@ -98,6 +126,15 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
 
 
 def run_run(args: argparse.Namespace) -> int:
+    web: list[WebInterface] = []  # the page's server, stopped however the run ends
+    try:
+        return _run_run(args, web)
+    finally:
+        for w in web:
+            w.stop()
+
+
+def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     from rich.console import Console
 
     from symbiont.allocation.resources import read_resources
@@ -118,7 +155,11 @@ def run_run(args: argparse.Namespace) -> int:
     resources = read_resources(path)
     truth = read_resources(args.truth) if args.truth else None
     console = Console(highlight=False)
-    if not args.approve and not sys.stdin.isatty():
+    wrong = _web_flags_wrong(args, resources.names)
+    if wrong:
+        print(f"symbiont: {wrong}", file=sys.stderr)
+        return ExitCode.BAD_INPUT
+    if not args.approve and not args.web and not sys.stdin.isatty():
         print(
             "symbiont: run needs the human's approval (3.3): pass --approve, or run it in a"
             " terminal to be asked",
@@ -132,8 +173,14 @@ def run_run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return ExitCode.BAD_INPUT
-    clock = RealClock(args.realtime) if args.realtime else VirtualClock()
+    clock: Any = RealClock(args.realtime) if args.realtime else VirtualClock()
     monitoring = _monitoring(args, job)
+    web = _web(args, job.name, resources.names) if args.web else None
+    if web is not None:
+        web_of_run.append(web)
+        clock = web.human.clock
+        console.print(f"web: {web.start()}")
+        sys.stdout.flush()
     state = open_learned(args, job, resources, Path(path), write=True)
     learner = explorer = None
     if state is not None:
@@ -149,8 +196,13 @@ def run_run(args: argparse.Namespace) -> int:
             explorer = Explorer(learner, args.explore, random.Random(f"explore:{args.seed}"))
     say_capabilities(state, Path(path))
     progress = Progress(console, bool(args.realtime))
-    approver = approve_all if args.approve else progress.paused(terminal_approver(console))
-    decider = _decider(args, monitoring, console, progress)
+    if args.approve:
+        approver: Any = approve_all
+    elif web is not None:
+        approver = web.human.approve
+    else:
+        approver = progress.paused(terminal_approver(console))
+    decider = _decider(args, monitoring, console, progress, web)
     external = tuple(m for m in args.external.split(",") if m)
     if external and args.bus != "zenoh":
         print("symbiont: --external needs --bus zenoh", file=sys.stderr)
@@ -182,6 +234,9 @@ def run_run(args: argparse.Namespace) -> int:
                 truth=truth,
                 bus=bus,
                 external=external,
+                inbox=web.inbox if web is not None else None,
+                people={"human": web.human.perform_by} if web and args.human == "web" else {},
+                attach=web.human.attach if web is not None else None,
             )
     finally:
         if state is not None:  # what a run learned is in the log already; the summary of it
@@ -217,12 +272,76 @@ def run_run(args: argparse.Namespace) -> int:
 
         args.report.write_text(json.dumps(report_json(summary), indent=1) + "\n")
         console.print(f"report: {args.report}")
-    return ExitCode.OK if summary.completed else ExitCode.ABORTED
+    status = ExitCode.OK if summary.completed else ExitCode.ABORTED
+    if web is not None:
+        _web_finish(args, web, summary, learner, console)
+    return status
+
+
+def _web_flags_wrong(args: argparse.Namespace, resources: tuple[str, ...]) -> str:
+    """Why the web flags do not go together ("" when they do)."""
+    if args.human == "web" and not args.web:
+        return "--human web needs --web (the person reports Done / Failed at the page)"
+    if args.decide == "web" and not args.web:
+        return "--decide web needs --web"
+    if args.human == "web" and "human" not in resources:
+        return f"--human web: the resources ({', '.join(resources)}) have no 'human'"
+    return ""
+
+
+def _web(args: argparse.Namespace, job: str, resources: tuple[str, ...]) -> WebInterface:
+    """The page as the human interface: job time held while it asks (stopped with the
+    human simulated; at the wall clock's pace with a person performing, whose subtasks
+    are wall time while the simulated resources run --realtime times fast)."""
+    from symbiont.bus.clock import PacedClock, VirtualClock
+    from symbiont.interface.web import WebInterface
+
+    person = args.human == "web"
+    clock: Any = PacedClock(args.realtime or 1.0) if person or args.realtime else VirtualClock()
+    config = {
+        "job": job,
+        "human_web": person,
+        "person": "human" if person else "",
+        "resources": list(resources),
+        "approve": bool(args.approve),
+        "decide": args.decide or "web",
+    }
+    return WebInterface(
+        host=args.host, port=args.port, token=args.token, clock=clock,
+        live=person, config=config, resources=resources,
+    )  # fmt: skip
+
+
+def _web_finish(
+    args: argparse.Namespace, web: WebInterface, summary: RunSummary, learner: Any, console: Console
+) -> None:
+    """Show the end in the page, and serve it until it is closed there (or Ctrl-C)."""
+    data = report_json(summary)
+    data["learned"] = [
+        {
+            "resource": c.resource, "action": c.action, "mean_before": c.before.mean_s,
+            "mean_after": c.after.mean_s, "p_before": c.before.p_success,
+            "p_after": c.after.p_success,
+        }
+        for c in (learner.changes() if learner is not None else ())
+    ]  # fmt: skip
+    files = {"log": str(summary.log)} if summary.log else {}
+    if args.gantt:
+        files["gantt"] = str(args.gantt)
+    if args.report:
+        files["report"] = str(args.report)
+    web.finish(data, files)
+    console.print("web: the run has ended; close it in the page, or press Ctrl-C")
+    sys.stdout.flush()
+    try:
+        web.wait_closed()
+    except KeyboardInterrupt:  # the job's outcome stands: it ended before this
+        pass
 
 
 def _options(args: argparse.Namespace) -> dict[str, object]:
     """The flags of this run, for its header (``RunStarted.options``)."""
-    return {k: v for k, v in sorted(vars(args).items()) if k != "command"}
+    return {k: v for k, v in sorted(vars(args).items()) if k not in ("command", "token")}
 
 
 def _files(args: argparse.Namespace, resources: Path, state: Any) -> list[tuple[str, Path]]:
@@ -258,11 +377,18 @@ def _monitoring(args: argparse.Namespace, job: Any) -> Any:
 
 
 def _decider(
-    args: argparse.Namespace, monitoring: Monitoring | None, console: Console, progress: Progress
+    args: argparse.Namespace,
+    monitoring: Monitoring | None,
+    console: Console,
+    progress: Progress,
+    web: WebInterface | None,
 ) -> Decider | None:
-    """The human in the terminal (``--decide ask``), or None: the scenario's answers (3.2.1)."""
+    """The page (``--decide web``, the default with ``--web``), the human in the terminal
+    (``--decide ask``), or None: the scenario's answers (3.2.1)."""
     if monitoring is None:
         return None
+    if web is not None and args.decide in (None, "web"):
+        return web.human.decide
     scripted = args.approve or bool(monitoring.scenario.answers)
     if (args.decide or ("script" if scripted else "ask")) == "script":
         return None

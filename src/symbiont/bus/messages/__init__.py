@@ -7,7 +7,8 @@ unchanged: ``to_json`` and ``from_json`` round-trip every one exactly, the class
 ``"type"`` field (the registry ``MESSAGE_TYPES``; ``schema()`` is their JSON Schema).
 The messages are split by concern: ``planning`` (the Job Planner, Section 2), ``allocation``
 (the DTA), ``execution`` (the executive and the resources), ``monitoring`` (the Automated
-Monitor and recovery, Section 3); ``base`` holds what every message carries and ``codec``
+Monitor and recovery, Section 3), ``interface`` (what a person did at the human
+interface); ``base`` holds what every message carries and ``codec``
 the JSON form. Conditions and actions travel
 as their canonical strings (``Grasped(Lever)``, ``Move_Arm(Curr_Loc,Lever:Hover_pos)``).
 
@@ -104,6 +105,7 @@ from symbiont.bus.messages.execution import (
     SubtaskStarted,
     WorldModelUpdated,
 )
+from symbiont.bus.messages.interface import OPERATOR_ACTIONS, OperatorAction
 from symbiont.bus.messages.monitoring import (
     CHECKS,
     DECISIONS,
@@ -170,6 +172,8 @@ __all__ = [
     "SubtaskInterrupted",
     "SubtaskStarted",
     "WorldModelUpdated",
+    "OPERATOR_ACTIONS",
+    "OperatorAction",
     "CHECKS",
     "DECISIONS",
     "Discrepancy",

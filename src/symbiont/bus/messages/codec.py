@@ -40,6 +40,7 @@ from symbiont.bus.messages.execution import (
     SubtaskStarted,
     WorldModelUpdated,
 )
+from symbiont.bus.messages.interface import OperatorAction
 from symbiont.bus.messages.monitoring import (
     Discrepancy,
     HumanDecision,
@@ -79,6 +80,7 @@ _ALL: tuple[type[Message], ...] = (
     Overrun,
     HumanDecisionRequested,
     HumanDecision,
+    OperatorAction,
     SubtaskInterrupted,
     PlanRevised,
     JobCompleted,

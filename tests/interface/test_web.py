@@ -1,0 +1,269 @@
+"""The web page as the human interface, driven in Debian's Chromium (Playwright).
+
+Each test runs ``symbiont run --web`` as a real process, drives the page by its test ids
+and saves a screenshot under its temporary folder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from symbiont.bus.log import read_events
+from symbiont.bus.messages import (
+    Dispatch,
+    HumanDecisionRequested,
+    OperatorAction,
+    PlanRevised,
+    SubtaskCompleted,
+    SubtaskFailed,
+)
+
+from webrun import DROP_LEVER, WebRun, chromium, launch
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    chromium()
+    from playwright.sync_api import expect, sync_playwright
+
+    expect.set_options(timeout=30_000)  # a loaded machine is slow; nothing here is timed
+
+    with sync_playwright() as p:
+        b = launch(p)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def web_run(tmp_path: Path) -> Iterator[Any]:
+    runs: list[WebRun] = []
+
+    def start(*args: str) -> WebRun:
+        runs.append(WebRun(tmp_path, *args))
+        return runs[-1]
+
+    yield start
+    for r in runs:
+        r.stop()
+
+
+def _page(browser: Any, url: str) -> Any:
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    page.goto(url)
+    return page
+
+
+def _tab_order(page: Any, presses: int) -> list[str]:
+    """The test ids focus reaches pressing Tab from the top, and whether focus is visible."""
+    page.locator("body").focus()
+    seen = []
+    for _ in range(presses):
+        page.keyboard.press("Tab")
+        seen.append(
+            page.evaluate(
+                "() => { const e = document.activeElement;"
+                " const o = getComputedStyle(e).outlineStyle;"
+                " return (e.dataset.testid || e.tagName) + (o === 'none' ? ' (no outline)' : ''); }"
+            )
+        )
+    return seen
+
+
+def test_drop_lever_driven_entirely_from_the_page(
+    browser: Any, web_run: Any, tmp_path: Path
+) -> None:
+    from playwright.sync_api import expect
+
+    run = web_run("--scenario", str(DROP_LEVER))
+    page = _page(browser, run.url)
+    state = page.get_by_test_id("job-state")
+    expect(state).to_have_text("awaiting approval")
+    # every control can be reached with Tab, and shows where the focus is
+    order = _tab_order(page, 12)
+    assert order[:4] == ["override-1", "override-2", "override-3", "override-4"], order
+    assert not [o for o in order if "no outline" in o]
+    override = page.get_by_test_id("override-2")  # Grasp(Casing1): to the other resource
+    proposed = override.input_value()
+    other = next(v for v in override.locator("option").evaluate_all("os => os.map(o => o.value)")
+                 if v != proposed)  # fmt: skip
+    override.select_option(other)
+    expect(page.locator("tr.overridden")).to_contain_text("overridden")
+    page.screenshot(path=tmp_path / "approval.png")
+    page.get_by_test_id("approve").click()
+
+    replan = page.get_by_test_id("decision-replan")
+    expect(replan).to_be_visible()
+    expect(state).to_have_text("waiting for the human")
+    expect(page.locator("#question")).to_contain_text("Grasped(Lever)")
+    expect(page.locator("#question")).to_contain_text("tactile")  # the readings
+    page.screenshot(path=tmp_path / "question.png")
+    replan.click()
+    # the revised plan is approved in the page too (3.3)
+    expect(page.locator("#approval-note")).to_contain_text("the revised plan")
+    page.get_by_test_id("approve").click()
+
+    expect(state).to_have_text("completed")
+    expect(page.get_by_test_id("incident")).to_have_count(1)
+    expect(page.locator("#revision-diff")).to_contain_text("+ Find(Lever)")
+    expect(page.get_by_test_id("plan-step-12")).to_contain_text("12.")
+    expect(page.locator("#summary")).to_contain_text("Completed in")
+    page.screenshot(path=tmp_path / "completed.png", full_page=True)
+    page.get_by_test_id("finish").click()
+    assert run.wait() == 0, run.lines
+
+    events = read_events(run.log())
+    actions = [m for m in events if isinstance(m, OperatorAction)]
+    assert [(a.action, a.detail) for a in actions] == [
+        ("approve", f"2={other}"),
+        ("decide", "replan"),
+        ("approve", ""),
+    ]
+    assert all(a.source.startswith("web:") for a in actions)
+    assert {a.source for a in actions} == {actions[0].source}
+    (second,) = [m for m in events if isinstance(m, Dispatch) and m.subtask_id == 2]
+    assert second.resource == other  # the override was executed
+    (revised,) = [m for m in events if isinstance(m, PlanRevised)]
+    assert revised.kind == "fix"
+
+
+def test_a_person_performs_the_human_subtasks_at_the_page(
+    browser: Any, web_run: Any, tmp_path: Path
+) -> None:
+    from playwright.sync_api import expect
+
+    run = web_run("--human", "web", "--realtime", "1000")
+    page = _page(browser, run.url)
+    state = page.get_by_test_id("job-state")
+    done: list[int] = []
+    failed: list[int] = []
+    work = page.locator("#work")
+    for _ in range(2000):  # bounded by steps, not by time
+        text = state.inner_text()
+        if text in ("completed", "aborted"):
+            break
+        if page.get_by_test_id("approve").is_visible():
+            page.get_by_test_id("approve").click()
+            expect(page.get_by_test_id("approve")).to_be_hidden()
+        elif page.get_by_test_id("decision-reallocate").is_visible():
+            page.screenshot(path=tmp_path / "failed-question.png")
+            page.get_by_test_id("decision-reallocate").click()
+            expect(page.get_by_test_id("decision-reallocate")).to_be_hidden()
+        elif work.is_visible():
+            sid = int(page.get_by_test_id("human-done").get_attribute("data-subtask"))
+            if not failed and done:
+                page.get_by_test_id("human-failed").click()
+                failed.append(sid)
+            else:
+                if len(done) == 3:
+                    page.screenshot(path=tmp_path / "work.png")
+                page.get_by_test_id("human-done").click()
+                done.append(sid)
+            page.wait_for_function(
+                "sid => document.querySelector('#work').hidden"
+                " || document.getElementById('human-done').dataset.subtask != String(sid)",
+                arg=sid,
+            )
+        else:
+            page.wait_for_timeout(20)
+    expect(state).to_have_text("completed")
+    page.screenshot(path=tmp_path / "completed.png", full_page=True)
+    page.get_by_test_id("finish").click()
+    assert run.wait() == 0, run.lines
+
+    events = read_events(run.log())
+    by_person = [m for m in events if isinstance(m, SubtaskCompleted) and m.sender == "human"]
+    assert sorted(m.subtask_id for m in by_person) == sorted(done)
+    assert len(done) > 40  # Cranfield gives the human some 50 subtasks
+    (gave_up,) = [m for m in events if isinstance(m, SubtaskFailed)]
+    assert [gave_up.subtask_id] == failed
+    (asked,) = [m for m in events if isinstance(m, HumanDecisionRequested)]
+    assert asked.problem.startswith(f"subtask {failed[0]} failed on human")
+    redone = [m for m in events if isinstance(m, SubtaskCompleted) and m.subtask_id == failed[0]]
+    assert [m.resource for m in redone] == ["robot"]  # reallocated
+    actions = [(m.action, m.subtask_id) for m in events if isinstance(m, OperatorAction)]
+    assert actions.count(("failed", failed[0])) == 1
+    assert sum(1 for a, _ in actions if a == "done") == len(done)
+
+
+def test_a_second_browser_is_read_only_until_it_takes_control(
+    browser: Any, web_run: Any, tmp_path: Path
+) -> None:
+    from playwright.sync_api import expect
+
+    run = web_run()
+    first = _page(browser, run.url)
+    expect(first.get_by_test_id("job-state")).to_have_text("awaiting approval")
+    first.reload()  # the session cookie keeps control
+    expect(first.locator("#control")).to_contain_text("You control this run")
+    second = _page(browser, run.url)  # another browser: a context of its own, no cookie
+    expect(second.get_by_test_id("job-state")).to_have_text("awaiting approval")
+    expect(second.locator("#control")).to_contain_text("Read-only")
+    expect(second.get_by_test_id("approve")).to_be_disabled()
+    expect(second.get_by_test_id("override-1")).to_be_disabled()
+    # what the page would not let it do, the server refuses as well
+    second.evaluate("ws.send(JSON.stringify({action: 'approve'}))")
+    expect(second.locator("#notice")).to_contain_text("read-only")
+    second.screenshot(path=tmp_path / "read-only.png")
+    expect(first.get_by_test_id("job-state")).to_have_text("awaiting approval")
+
+    second.get_by_test_id("take-control").click()
+    expect(first.locator("#control")).to_contain_text("Read-only")
+    expect(first.locator("#notice")).to_contain_text("another browser took control")
+    expect(first.get_by_test_id("approve")).to_be_disabled()
+    expect(second.get_by_test_id("approve")).to_be_enabled()
+    second.get_by_test_id("approve").click()
+    expect(first.get_by_test_id("job-state")).to_have_text("completed")
+    first.screenshot(path=tmp_path / "first-after-takeover.png", full_page=True)
+    second.get_by_test_id("finish").click()
+    assert run.wait() == 0, run.lines
+    actions = [m for m in read_events(run.log()) if isinstance(m, OperatorAction)]
+    assert [a.action for a in actions] == ["take-control", "approve"]
+    assert actions[0].source == actions[1].source
+
+
+def test_a_non_loopback_bind_needs_the_token(browser: Any, web_run: Any, tmp_path: Path) -> None:
+    import urllib.error
+    import urllib.request
+
+    from playwright.sync_api import expect
+    from websockets.exceptions import InvalidStatus
+    from websockets.sync.client import connect
+
+    run = web_run("--host", "0.0.0.0")
+    assert "?token=" in run.url  # generated and printed
+    token = run.url.split("?token=")[1]
+    base = f"http://127.0.0.1:{run.port}"
+    for path in ("/", "/static/app.js", "/files/log"):
+        with pytest.raises(urllib.error.HTTPError) as refused:
+            urllib.request.urlopen(base + path, timeout=10)
+        assert refused.value.code == 401
+    with pytest.raises(urllib.error.HTTPError) as wrong:
+        urllib.request.urlopen(base + "/?token=" + token[:-1] + "x", timeout=10)
+    assert wrong.value.code == 401
+    origin = {"Origin": base}
+    with pytest.raises(InvalidStatus):
+        connect(f"ws://127.0.0.1:{run.port}/ws", additional_headers=origin, open_timeout=10)
+    with pytest.raises(InvalidStatus):  # the token, but from another site
+        connect(
+            f"ws://127.0.0.1:{run.port}/ws?token={token}",
+            additional_headers={"Origin": "http://example.invalid"},
+            open_timeout=10,
+        )
+    with connect(
+        f"ws://127.0.0.1:{run.port}/ws?token={token}", additional_headers=origin, open_timeout=10
+    ) as ws:
+        assert '"ui": "hello"' in ws.recv(timeout=10)
+
+    page = _page(browser, base + "/")
+    expect(page.locator("body")).to_contain_text("401")
+    page.screenshot(path=tmp_path / "refused.png")
+    page = _page(browser, f"{base}/?token={token}")
+    expect(page.get_by_test_id("job-state")).to_have_text("awaiting approval")
+    page.screenshot(path=tmp_path / "with-token.png")
