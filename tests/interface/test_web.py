@@ -49,13 +49,34 @@ def web_run(tmp_path: Path) -> Iterator[Any]:
         return runs[-1]
 
     yield start
+    for c in CONTEXTS:  # the pages first: a server stopping under them is no page error
+        c.close()
+    CONTEXTS.clear()
     for r in runs:
         r.stop()
 
 
-def _page(browser: Any, url: str) -> Any:
+ERRORS: list[str] = []
+"""What the pages reported as errors (a script exception, a console error)."""
+
+
+CONTEXTS: list[Any] = []
+
+
+@pytest.fixture(autouse=True)
+def no_page_errors() -> Iterator[None]:
+    ERRORS.clear()
+    yield
+    assert ERRORS == []
+
+
+def _page(browser: Any, url: str, errors: bool = True) -> Any:
     context = browser.new_context(viewport={"width": 1280, "height": 900})
+    CONTEXTS.append(context)
     page = context.new_page()
+    if errors:
+        page.on("pageerror", lambda e: ERRORS.append(str(e)))
+        page.on("console", lambda m: m.type == "error" and ERRORS.append(m.text))
     page.goto(url)
     return page
 
@@ -261,7 +282,7 @@ def test_a_non_loopback_bind_needs_the_token(browser: Any, web_run: Any, tmp_pat
     ) as ws:
         assert '"ui": "hello"' in ws.recv(timeout=10)
 
-    page = _page(browser, base + "/")
+    page = _page(browser, base + "/", errors=False)  # the 401 is a console error
     expect(page.locator("body")).to_contain_text("401")
     page.screenshot(path=tmp_path / "refused.png")
     page = _page(browser, f"{base}/?token={token}")

@@ -152,6 +152,7 @@ def make_app(hub: Hub, token: str | None) -> ASGIApp:
         routes=[
             Route("/", page),
             Route("/static/{name}", static),
+            Route("/favicon.ico", lambda request: Response(status_code=204)),
             Route("/files/{kind}", files),
             WebSocketRoute("/ws", socket),
         ]

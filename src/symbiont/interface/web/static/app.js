@@ -37,7 +37,10 @@ let ws = null;
 function connect() {
   ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws");
   ws.onmessage = (ev) => { for (const m of JSON.parse(ev.data)) receive(m); scheduleRender(); };
-  ws.onclose = () => { if (!S.finished) setState("disconnected"); render(); setTimeout(reconnect, 1000); };
+  ws.onclose = () => {
+    if (S.finished) { notice("the run has ended and its server has stopped"); return; }
+    setState("disconnected"); render(); setTimeout(reconnect, 1000);
+  };
 }
 function reconnect() { if (ws.readyState === WebSocket.CLOSED) { reset(); connect(); } }
 function reset() {
@@ -82,7 +85,7 @@ function setState(s) { S.state = s; }
 const HANDLERS = {
   RunStarted(m) { S.job = m.job; setState("planning"); },
   PlanRequested() { setState("planning"); },
-  PlanReady(m) { setPlan(m.plan, m.emt, m.task_tree, 0); },
+  PlanReady(m) { setPlan(m.plan, withContinuing(m), m.task_tree, 0); },
   PlanFailed(m) { setState("aborted"); addIncident({ kind: "no plan", text: m.reason }); },
   AllocationRequested(m) { for (const st of m.task_tree.subtasks) S.names[st.id] = st.elements.join(" + "); },
   AllocationProposed(m) {
@@ -151,13 +154,20 @@ const HANDLERS = {
     const old = S.steps.filter((s) => !S.done.has(s.subtask)).map((s) => s.action);
     const base = S.steps.filter((s) => S.done.has(s.subtask));
     for (const a of m.assignments) S.assignments[a.subtask_id] = a;
-    setPlan(m.plan, m.emt, m.task_tree, base.length, base);
+    setPlan(m.plan, withContinuing(m), m.task_tree, base.length, base);
     showDiff(m.kind, m.reason, old, m.plan);
   },
   JobCompleted(m) { setState("completed"); S.current = null; },
   JobAborted(m) { setState("aborted"); S.current = null; addIncident({ kind: "aborted", t: m.time_s, text: m.reason }); },
   OperatorAction(m) {},
 };
+
+function withContinuing(m) {
+  // the EMT's CONTINUING CONDITIONS travel as spans of rows (1-based, inclusive), newest first
+  const spans = (m.continuing_spans || []).slice().sort((a, b) => b.first - a.first);
+  return m.emt.map((row, i) => ({ ...row, continuing: row.continuing ||
+    spans.filter((sp) => sp.first <= i + 1 && i + 1 <= sp.last).map((sp) => sp.condition) }));
+}
 
 function deleteMatching(pattern) {
   // a DELETE list entry may carry "-" for any argument (Inserted(Casing1,-))
@@ -219,12 +229,12 @@ function render() {
   renderApproval();
   renderQuestion();
   renderWork();
-  if (dirty.plan) renderPlan();
-  else if (dirty.status) renderStatus();
-  if (dirty.gantt) renderGantt();
-  if (dirty.world) renderWorld();
-  if (dirty.incidents) renderIncidents();
-  renderSummary();
+  for (const [flag, part] of [["plan", renderPlan], ["status", renderStatus], ["gantt", renderGantt],
+    ["world", renderWorld], ["incidents", renderIncidents], [null, renderSummary]]) {
+    if (flag === "status" && dirty.plan) continue;
+    if (flag && !dirty[flag]) continue;
+    try { part(); } catch (e) { console.error(e); }   // one part's failure leaves the others live
+  }
   dirty = { plan: false, status: false, world: false, gantt: false, incidents: false };
   if (acks.length) { ws.send(JSON.stringify({ action: "_ack", seqs: acks })); acks = []; }
   const ro = !S.control.you;
