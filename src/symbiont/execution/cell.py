@@ -2,10 +2,11 @@
 
 The hardware stands behind small interfaces with a simulator beside them (STYLE): a
 ``Resource`` performs a dispatched subtask and reports on the bus; ``SimulatedResource``
-draws each attempt's duration from the resource's capability parameters (normal, mean and
-spread, seeded) and its success from the probability of success, and retries a failed
-attempt, as the DTA's expected times assume. ``SimulatedWorld`` holds the true state of the
-cell -- what later fault injection changes and simulated sensors read; it is not the world
+draws each attempt's duration from the resource's capability parameters -- Normal(mean_s,
+spread_s²), clipped at a tenth of the mean, the family capability learning estimates
+(``allocation/posterior.py``) -- and its success from the probability of success, seeded,
+and retries a failed attempt, as the DTA's expected times assume. ``SimulatedWorld`` holds
+the true state of the cell -- what later fault injection changes and simulated sensors read; it is not the world
 model, which the modules keep from what they are told.
 
 Time is virtual by default: ``Scheduler`` runs timed events in order, jumping the clock from
