@@ -6,8 +6,8 @@ draws each attempt's duration from the resource's capability parameters -- Norma
 spread_s²), clipped at a tenth of the mean, the family capability learning estimates
 (``allocation/posterior.py``) -- and its success from the probability of success, seeded,
 and retries a failed attempt, as the DTA's expected times assume. ``SimulatedWorld`` holds
-the true state of the cell -- what later fault injection changes and simulated sensors read; it is not the world
-model, which the modules keep from what they are told.
+the true state of the cell -- what later fault injection changes and simulated sensors
+read; it is not the world model, which the modules keep from what they are told.
 
 Time is virtual by default: ``Scheduler`` runs timed events in order, jumping the clock from
 one to the next, so a whole job takes milliseconds; with a ``RealClock`` it waits for each.
