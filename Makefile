@@ -52,6 +52,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/startup.py
 	$(BIN)/python benchmarks/emt_scaling.py
 	$(BIN)/python benchmarks/learning.py
+	$(BIN)/python benchmarks/plan_quality.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache
