@@ -392,10 +392,11 @@ class _Search:
             f" the first: {self.first_dead_end}"
         )
         status = PlanStatus.NO_PLAN
-        # not a proof: a goal stack achieves one goal at a time and cannot interleave goals
+        # not a proof: a goal stack cannot choose a free * variable (2.3) nor interleave goals
         reason = (
             f"no plan found for {root}: every alternative of the goal stack was tried (2.3.4)"
-            f" {tried}; a plan that interleaves goals may still exist (--planner search)"
+            f" {tried}; the goal stack is incomplete (2.3), so a plan may still exist"
+            " (--planner search)"
         )
         if self.too_deep:
             status = PlanStatus.LIMIT
