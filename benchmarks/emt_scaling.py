@@ -51,7 +51,7 @@ def _whole_process(job: Path, repeats: int, out: Path) -> float:
     return statistics.median(samples) * 1e3
 
 
-def bench(n: int, repeats: int, work: Path, whole: bool) -> dict[str, Any]:
+def bench(n: int, repeats: int, work: Path, whole: bool, rows_too: bool) -> dict[str, Any]:
     folder = cranfield_n.write_job(work / f"cranfield-{n}", n)
     job = load_job(read_job_file(folder))
     result = GoalStackPlanner().plan(job.problem)
@@ -59,7 +59,7 @@ def bench(n: int, repeats: int, work: Path, whole: bool) -> dict[str, Any]:
         raise SystemExit(f"Cranfield-{n}: no plan: {result.reason}")
     tree = build_task_tree(job.name, result.steps, job.groupings)
     row: dict[str, Any] = {"n": n, "steps": len(result.steps)}
-    for label, rows in (("spans", False), ("rows", True)):
+    for label, rows in (("spans", False), ("rows", True))[: 2 if rows_too else 1]:
         texts: list[str] = []
 
         def emit(rows: bool = rows, texts: list[str] = texts) -> None:
@@ -81,11 +81,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--sizes", type=int, nargs="*", default=[200, 2000])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="3 repeats, no whole-process runs")
+    ap.add_argument("--no-rows", action="store_true", help="leave out --emt-rows (quadratic)")
     ap.add_argument("--output", type=Path, default=OUTPUT)
     args = ap.parse_args(argv)
     repeats = 3 if args.quick else args.repeats
     with tempfile.TemporaryDirectory() as tmp:
-        rows = [bench(n, repeats, Path(tmp), not args.quick) for n in args.sizes]
+        rows = [bench(n, repeats, Path(tmp), not args.quick, not args.no_rows) for n in args.sizes]
     base = rows[0]
     print("EMT JSON (plan --format json) on Cranfield-N; ratios to the first N")
     head = f"{'N':>6} {'steps':>6}  {'spans ms':>9} {'×':>5} {'spans MB':>9} {'×':>5}"
@@ -94,6 +95,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     for r in rows:
         cells = [f"{r['n']:>6} {r['steps']:>6}"]
         for label, w in (("spans", 5), ("rows", 6)):
+            if label not in r:
+                cells.append(" " * 34)
+                continue
             ms, mb = r[label]["ms"], r[label]["bytes"] / 1e6
             cells.append(
                 f"{ms:>9.1f} {ms / base[label]['ms']:>{w}.1f} {mb:>9.2f}"

@@ -49,11 +49,12 @@ def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) ->
     assert not _heavy(_loaded(code))
 
 
-def test_help_loads_no_command_module() -> None:
+@pytest.mark.parametrize("flag", ["--help", "--version"])
+def test_help_and_version_load_no_command_module(flag: str) -> None:
     code = (
         "import contextlib, io\nfrom symbiont.interface.cli import main\n"
         "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
-        "    main(['--help'])"
+        f"    main([{flag!r}])"
     )
     loaded = _loaded(code)
     assert not _heavy(loaded)
@@ -72,18 +73,10 @@ def test_a_command_built_alone_parses_as_in_the_whole_parser() -> None:
         assert sub_alone.format_help() == sub_whole.format_help(), command
 
 
-def test_version_prints_the_version_and_loads_no_command_module() -> None:
+def test_version_prints_the_version() -> None:
     import symbiont
 
     done = subprocess.run(
         [sys.executable, "-m", "symbiont", "--version"], capture_output=True, text=True, cwd=REPO
     )
     assert (done.returncode, done.stdout) == (0, f"symbiont {symbiont.__version__}\n")
-    code = (
-        "import contextlib, io\nfrom symbiont.interface.cli import main\n"
-        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
-        "    main(['--version'])"
-    )
-    loaded = _loaded(code)
-    assert not _heavy(loaded)
-    assert not {m for m in loaded if m.startswith(("symbiont.planning", "symbiont.language"))}

@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -145,20 +145,18 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             default="goalstack",
             help="the planner whose plan's EMT the coverage is of",
         )
-    if wanted("allocate"):
-        add_allocate_command(sub, arguments=arguments("allocate"))
-    if wanted("capabilities"):
-        add_capabilities_command(sub, arguments=arguments("capabilities"))
-    if wanted("export-pddl"):
-        add_export_command(sub, arguments=arguments("export-pddl"))
-    if wanted("import-pddl"):
-        add_import_command(sub, arguments=arguments("import-pddl"))
-    if wanted("run"):
-        add_run_command(sub, arguments=arguments("run"))
-    if wanted("schema"):
-        add_schema_command(sub, arguments=arguments("schema"))
-    if wanted("serve"):
-        add_serve_command(sub, arguments=arguments("serve"))
+    added_by_their_modules: dict[str, Callable[..., None]] = {
+        "allocate": add_allocate_command,
+        "capabilities": add_capabilities_command,
+        "export-pddl": add_export_command,
+        "import-pddl": add_import_command,
+        "run": add_run_command,
+        "schema": add_schema_command,
+        "serve": add_serve_command,
+    }
+    for name, add in added_by_their_modules.items():
+        if wanted(name):
+            add(sub, arguments=arguments(name))
     return parser
 
 

@@ -239,11 +239,7 @@ def _hmax_pcf(
             unsat[a] -= 1
             if unsat[a] == 0:  # p is settled last: its h_max is the greatest
                 pcf[a] = p
-                users = chosen_by.get(p)
-                if users is None:
-                    chosen_by[p] = {a}
-                else:
-                    users.add(a)
+                chosen_by.setdefault(p, set()).add(a)
                 new = c + costs[a]
                 for q in add[a]:
                     if new < hmax[q]:
@@ -290,11 +286,7 @@ def _lower_hmax(
             if best != p:
                 pcf[a] = best
                 users.discard(a)
-                others = chosen_by.get(best)
-                if others is None:
-                    chosen_by[best] = {a}
-                else:
-                    others.add(a)
+                chosen_by.setdefault(best, set()).add(a)
             new = supported + costs[a]
             for q in add[a]:
                 if new < hmax[q]:
