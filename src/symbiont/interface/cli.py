@@ -54,6 +54,7 @@ COMMANDS = (
     "run",
     "schema",
     "capabilities",
+    "serve",
 )
 """The subcommands ``build_parser`` can build alone (a command not listed here still works:
 it is then built with all the others)."""
