@@ -33,10 +33,13 @@ soak: $(STAMP)
 	$(BIN)/python benchmarks/soak.py
 
 # differential planner tests at scale (issue 9): 20,000 report jobs, 300 imported PDDL tasks,
-# 200 through Fast Downward
+# 200 through Fast Downward; then 10,000 mutated inputs through every command (issue 15):
+# figures in benchmarks/README.md
 fuzz: $(STAMP)
 	SYMBIONT_DIFFERENTIAL_EXAMPLES=20000 SYMBIONT_DIFFERENTIAL_PDDL=300 \
 	SYMBIONT_DIFFERENTIAL_FD=100 $(BIN)/python -m pytest -q tests/planning/test_differential.py
+	$(BIN)/python tests/fuzz/fuzzer.py --cases 10000 --seed 15 --jobs 2 \
+		--failures runs/fuzz-failures --json benchmarks/results/fuzz.json
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

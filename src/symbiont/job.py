@@ -38,6 +38,7 @@ from symbiont.language.parser import (
     parse_types,
 )
 from symbiont.language.terms import ObjectTypes
+from symbiont.limits import MAX_SECONDS
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
 from symbiont.tomlfile import TomlFile, toml_kind
@@ -173,10 +174,11 @@ def _durations(table: object, toml: TomlFile[JobFileError]) -> tuple[tuple[str, 
         raise toml.error(("durations",), f"expected a [durations] table, found {toml_kind(table)}")
     out = []
     for name, value in table.items():
-        if isinstance(value, bool) or not isinstance(value, int | float) or value <= 0:
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or not 0 < value <= MAX_SECONDS:
             raise toml.error(
                 ("durations", name),
-                f"expected a positive number of seconds for {name!r}, found {value!r}",
+                f"expected a positive number of seconds up to 1e9 for {name!r}, found {value!r}",
             )
         out.append((name, float(value)))
     return tuple(out)

@@ -30,6 +30,7 @@ from typing import Any, Generic, TypeVar
 
 from symbiont.errors import InputError
 from symbiont.language.lexer import Source
+from symbiont.limits import limits, too_deep
 
 Path = tuple[str | int, ...]
 E = TypeVar("E", bound=InputError)
@@ -37,6 +38,7 @@ E = TypeVar("E", bound=InputError)
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _SPACE = " \t"
 _SCALAR = re.compile(r"[^,\]}\r\n#]*")
+_LONG_DIGITS = re.compile(r"[0-9_]{4300,}")
 _DECODE_PLACE = re.compile(r"\(at line (\d+), column (\d+)\)$")
 _DECODE_WHERE = re.compile(r"\s*\(at (line \d+, column \d+|end of document)\)$")
 
@@ -54,14 +56,35 @@ class TomlFile(Generic[E]):
     def __init__(self, source: Source, error: type[E]) -> None:
         self.source = source
         self.error_kind = error
+        depth = limits().max_nesting
+        deep = too_deep(source.text, "toml", depth)
+        if deep is not None:
+            line, col = source.place(deep)
+            raise error(
+                source.name,
+                line,
+                col,
+                f"expected arrays and tables nested at most {depth} deep, found deeper"
+                " (SYMBIONT_MAX_NESTING sets the limit)",
+            )
         try:
             self.data: dict[str, Any] = tomllib.loads(source.text)
-        except tomllib.TOMLDecodeError as e:
-            m = _DECODE_PLACE.search(str(e))
-            line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-            msg = _DECODE_WHERE.sub("", str(e))
-            raise error(source.name, line, col, f"expected valid TOML: {msg}") from None
+        except ValueError as e:  # a number past Python's limits: not a TOMLDecodeError
+            if isinstance(e, tomllib.TOMLDecodeError):
+                raise self._decode_error(e, source, error) from None
+            digits = _LONG_DIGITS.search(source.text)
+            line, col = source.place(digits.start() if digits else 0)
+            raise error(
+                source.name, line, col, "expected a number of at most 4300 digits, found more"
+            ) from None
         self.places = TomlPlaces(source)
+
+    @staticmethod
+    def _decode_error(e: tomllib.TOMLDecodeError, source: Source, error: type[E]) -> E:
+        m = _DECODE_PLACE.search(str(e))
+        line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
+        msg = _DECODE_WHERE.sub("", str(e))
+        return error(source.name, line, col, f"expected valid TOML: {msg}")
 
     def error_at(self, offset: int, message: str) -> E:
         line, col = self.source.place(offset)

@@ -70,7 +70,10 @@ def test_the_places_of_keys_in_other_layouts() -> None:
 BROKEN = {
     "invalid-toml": ("2:14", "expected valid TOML: Invalid value"),
     "unknown-top-key": ("3:1", "expected one of handover_s, resources, found the key 'handover'"),
-    "negative-handover": ("2:14", "expected a non-negative number of seconds for handover_s"),
+    "negative-handover": (
+        "2:14",
+        "expected a non-negative number of seconds up to 1e9 for handover_s",
+    ),
     "no-resources": ("1:1", r"expected a \[resources.NAME\] table, found none"),
     "missing-kind": ("14:12", "expected kind = 'teleoperated' or 'autonomous'"),
     "kind-not-a-string": (
@@ -79,10 +82,16 @@ BROKEN = {
     ),
     "missing-default": ("14:12", r"expected default = \{ mean_s = \.\.\."),
     "p-zero": ("20:54", r"expected a probability in \(0, 1\] for p_success, found 0.0"),
-    "mean-a-string": ("20:21", "expected a positive number of seconds for mean_s, found '6'"),
+    "mean-a-string": (
+        "20:21",
+        "expected a positive number of seconds up to 1e9 for mean_s, found '6'",
+    ),
     "missing-p": ("6:11", "expected p_success in the capability, found none"),
     "unknown-capability-key": ("11:24", "expected one of mean_s, spread_s, p_success"),
-    "negative-spread": ("19:36", "expected a non-negative number of seconds for spread_s"),
+    "negative-spread": (
+        "19:36",
+        "expected a non-negative number of seconds up to 1e9 for spread_s",
+    ),
     "cannot-not-an-array": ("7:10", r"expected an array of action names \[\"Name\", \.\.\.\]"),
     "must-and-cannot": ("8:9", "expected 'Complete_Assembly' in at most one of cannot and must"),
     "must-twice": ("17:19", "expected 'Complete_Assembly' in the must list of one resource"),

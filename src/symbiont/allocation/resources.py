@@ -36,6 +36,7 @@ from types import MappingProxyType
 
 from symbiont.errors import CapabilityError, ResourcesError
 from symbiont.language.lexer import Source
+from symbiont.limits import MAX_SECONDS
 from symbiont.tomlfile import Path as KeyPath
 from symbiont.tomlfile import TomlFile, toml_kind
 
@@ -236,10 +237,14 @@ def _seconds(value: object, path: KeyPath, toml: TomlFile[ResourcesError], zero_
         and isinstance(value, int | float)
         and math.isfinite(value)
         and (value >= 0 if zero_ok else value > 0)
+        and value <= MAX_SECONDS
     )
     if not ok:
         sign = "a non-negative" if zero_ok else "a positive"
-        raise toml.error(path, f"expected {sign} number of seconds for {path[-1]}, found {value!r}")
+        raise toml.error(
+            path,
+            f"expected {sign} number of seconds up to 1e9 for {path[-1]}, found {value!r}",
+        )
     return float(value)  # type: ignore[arg-type]
 
 

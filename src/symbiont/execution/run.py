@@ -344,6 +344,7 @@ def run_job(
             sensors,
             simulated,
             random.Random(rng.random()),
+            actions=[r.name for r in job.problem.rules],
         )
         monitor = AutomatedMonitor(
             bus, clock, scheduler, job, monitoring.model, sensors,

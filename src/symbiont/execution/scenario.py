@@ -37,8 +37,7 @@ are drawn by ``action`` and ``probability``).
 from __future__ import annotations
 
 import random
-import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,6 +53,17 @@ from symbiont.bus.messages import (
 from symbiont.errors import JobFileError
 from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
 from symbiont.language.lexer import Source
+from symbiont.schema import (
+    FRACTION,
+    NON_NEGATIVE,
+    POSITIVE,
+    PROBABILITY,
+    Key,
+    Range,
+    read_table,
+    unknown_name,
+)
+from symbiont.tomlfile import TomlFile
 
 FAULT_KINDS = ("drop", "miss", "slow", "stuck", "noise")
 
@@ -83,40 +93,95 @@ class Scenario:
     default_answer: str = "replan"
     source: str = ""
     notes: tuple[str, ...] = field(default=())
+    places: tuple[Mapping[str, tuple[str, int, int]], ...] = ()
+    """Where each key of each fault is written, for ``check_scenario``."""
+
+
+# The keys of a scenario file, declared once (symbiont.schema; docs/input-checks.md).
+FAULT_KEYS = (
+    Key("kind", "string", "what goes wrong", required=True, choices=FAULT_KINDS),
+    Key("step", "integer", "the plan step (1-based) during which it happens", range=Range(1)),
+    Key("action", "string", "or: during any subtask holding this action"),
+    Key("probability", "number", "the chance per such subtask", default=1.0, range=PROBABILITY),
+    Key("at", "number", "when in the subtask, a fraction of it", default=0.5, range=FRACTION),
+    Key("resource", "string", "the resource that runs slow"),
+    Key("factor", "number", "how many times slower", default=1.0, range=POSITIVE),
+    Key("sensor", "string", "the sensor that sticks or is noisy"),
+    Key("sigma", "number", "the noise's standard deviation", default=0.0, range=NON_NEGATIVE),
+)
+TOP_KEYS = (
+    Key("faults", "tables", "the faults to inject", default=[]),
+    Key("human", "table", "the human's scripted answers", default={}),
+)
+HUMAN_KEYS = (
+    Key("answers", "strings", "the human's answers to problems, in order", default=[]),
+    Key("default", "string", "the answer once they run out", default="replan", choices=DECISIONS),
+)
+_NEEDS = {"slow": "resource", "stuck": "sensor", "noise": "sensor"}
 
 
 def read_scenario(path: Path) -> Scenario:
     """Read a scenario file; a malformed one is a placed one-line ``JobFileError``."""
-    source = Source.read(path, JobFileError)
-    try:
-        data = tomllib.loads(source.text)
-    except tomllib.TOMLDecodeError as e:
-        raise JobFileError(source.name, 1, 1, f"expected valid TOML, {e}") from None
+    return parse_scenario(Source.read(path, JobFileError))
 
-    def fail(key: str, message: str) -> JobFileError:
-        at = source.text.find(key)
-        line, col = source.place(at) if at >= 0 else (1, 1)
-        return JobFileError(source.name, line, col, message)
 
+def parse_scenario(source: Source) -> Scenario:
+    """A scenario from its text; every key checked against its declaration."""
+    toml = TomlFile(source, JobFileError)
+    top = read_table(toml, (), toml.data, TOP_KEYS)
     faults: list[Fault] = []
-    for entry in data.get("faults", []):
-        kind = entry.get("kind")
-        if kind not in FAULT_KINDS:
-            raise fail("kind", f"expected a fault kind of {', '.join(FAULT_KINDS)}, found {kind!r}")
-        unknown = set(entry) - {f for f in Fault.__dataclass_fields__}
-        if unknown:
-            raise fail(sorted(unknown)[0], f"expected a fault field, found {sorted(unknown)[0]!r}")
-        try:
-            faults.append(Fault(**entry))
-        except TypeError as e:
-            raise fail("kind", f"expected a fault, found {e}") from None
-    human = data.get("human", {})
-    answers = tuple(human.get("answers", ()))
-    default = human.get("default", "replan")
-    for a in (*answers, default):
+    places: list[dict[str, tuple[str, int, int]]] = []
+    for i, entry in enumerate(top["faults"]):
+        path = ("faults", i)
+        values = read_table(toml, path, entry, FAULT_KEYS, "[[faults]]")
+        kind = values["kind"]
+        needs = _NEEDS.get(kind, "step or action")
+        if kind in _NEEDS and values[_NEEDS[kind]] is None:
+            raise toml.error(path, f"expected {needs} in a {kind!r} fault, found none")
+        if kind in ("drop", "miss") and values["step"] is None and values["action"] is None:
+            raise toml.error(path, f"expected step or action in a {kind!r} fault, found neither")
+        places.append(
+            {k: (source.name, *source.place(toml.places.value((*path, k)))) for k in entry}
+        )
+        faults.append(Fault(**{k: v for k, v in values.items() if v is not None}))
+    human = read_table(toml, ("human",), top["human"], HUMAN_KEYS, "[human]")
+    for j, a in enumerate(human["answers"]):
         if a not in DECISIONS:
-            raise fail(a, f"expected an answer of {', '.join(DECISIONS)}, found {a!r}")
-    return Scenario(tuple(faults), answers, default, source.name)
+            raise toml.error(
+                ("human", "answers", j),
+                f"expected one of {', '.join(map(repr, DECISIONS))} for answers, found {a!r}",
+            )
+    return Scenario(
+        tuple(faults), tuple(human["answers"]), human["default"], source.name, (), tuple(places)
+    )
+
+
+def check_scenario(
+    scenario: Scenario,
+    plan_steps: int,
+    sensors: Iterable[str] = (),
+    resources: Iterable[str] = (),
+    actions: Iterable[str] = (),
+) -> None:
+    """Every fault's ``step`` within the plan of ``plan_steps`` actions, and its sensor,
+    resource and action names known; else the error at the key's place. A scenario belongs
+    to one run, so an unknown name is an error (``symbiont.schema.unknown_name``)."""
+    known = {"sensor": set(sensors), "resource": set(resources), "action": set(actions)}
+    for fault, places in zip(scenario.faults, scenario.places, strict=False):
+        if fault.step is not None and fault.step > plan_steps:
+            name, line, col = places["step"]
+            raise JobFileError(
+                name,
+                line,
+                col,
+                f"expected a plan step in [1, {plan_steps}] for step, found {fault.step}"
+                f" (the plan has {plan_steps} actions)",
+            )
+        for key, names in known.items():
+            value = getattr(fault, key)
+            if value is not None and names and value not in names:
+                name, line, col = places[key]
+                raise JobFileError(name, line, col, unknown_name(value, names, key))
 
 
 @dataclass(slots=True)
@@ -146,8 +211,11 @@ class FaultInjector:
         sensors: object,
         resources: Mapping[str, SimulatedResource],
         rng: random.Random,
+        actions: Iterable[str] = (),
     ) -> None:
         self.scenario, self.bus, self.scheduler = scenario, bus, scheduler
+        self.actions = tuple(actions)
+        self.resource_names = tuple(resources)
         self.world, self.sensors, self.rng = world, sensors, rng
         self.steps: dict[int, range] = {}
         self.running: int | None = None
@@ -173,6 +241,9 @@ class FaultInjector:
         for s in m.task_tree.subtasks:
             self.steps[s.id] = range(first, first + len(s.elements))
             first += len(s.elements)
+        model = getattr(self.sensors, "model", None)
+        sensors = [s.name for s in model.sensors] if model is not None else []
+        check_scenario(self.scenario, first - 1, sensors, self.resource_names, self.actions)
 
     def _applies(self, i: int, f: Fault, d: Dispatch) -> bool:
         if f.step is not None:

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 from symbiont.errors import SymbiontError
 from symbiont.exitcodes import ExitCode
+from symbiont.interface.flags import check_flags
 from symbiont.interface.job_args import add_job_arguments, job_from_args
 from symbiont.planners import PLANNERS
 
@@ -207,7 +208,9 @@ def _plan(args: argparse.Namespace) -> int:
     seconds = args.time_limit if args.time_limit is not None else DEFAULT_SECONDS.get(args.planner)
     progress = ProgressLine.for_stream(sys.stderr)
     limits = Limits(
-        max_iterations=args.max_iterations or defaults.max_iterations,
+        max_iterations=(
+            defaults.max_iterations if args.max_iterations is None else args.max_iterations
+        ),
         max_seconds=seconds or None,  # --time-limit 0: no limit
         progress=progress,
     )
@@ -320,6 +323,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser(_command_in(argv)).parse_args(argv)
     try:
+        check_flags(args)
         if args.command == "plan":
             return _plan(args)
         if args.command == "validate":

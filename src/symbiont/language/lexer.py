@@ -10,11 +10,13 @@ from __future__ import annotations
 import bisect
 import enum
 import re
+import stat
 import unicodedata
 from pathlib import Path
 from typing import NamedTuple
 
 from symbiont.errors import InputError
+from symbiont.limits import limits, long_line
 
 _TOKEN = re.compile(r"[(),]|[^ \t\r\n\f\v(),]+")
 _FORBIDDEN = re.compile(r"[^!-~]|[,#()*]")
@@ -67,8 +69,25 @@ class Source:
         path = Path(path)
         name = str(path)
         missing = unreadable or error
+        limit = limits().max_file_bytes
         try:
-            data = path.read_bytes()
+            info = path.stat()
+            if stat.S_ISDIR(info.st_mode):
+                raise IsADirectoryError
+            if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or not end
+                raise missing(name, 1, 1, "expected a regular file, found a pipe or a device")
+            if info.st_size > limit:
+                raise error(
+                    name,
+                    1,
+                    1,
+                    f"expected a file of at most {limit} bytes, found {info.st_size} bytes"
+                    " (SYMBIONT_MAX_FILE_BYTES sets the limit)",
+                )
+            with path.open("rb") as f:
+                data = f.read(limit + 1)
+            if len(data) > limit:
+                raise error(name, 1, 1, f"expected a file of at most {limit} bytes, found more")
         except FileNotFoundError:
             raise missing(name, 1, 1, "expected a file, found none at this path") from None
         except IsADirectoryError:
@@ -89,6 +108,17 @@ class Source:
             raise error(name, 1, 1, "expected UTF-8 text, found UTF-16 (a byte-order mark)")
         if data.startswith(b"\xef\xbb\xbf"):
             data = data[3:]
+        max_line = limits().max_line_bytes
+        long = long_line(data, max_line)
+        if long is not None:
+            line, start = long
+            raise error(
+                name,
+                line,
+                len(data[start : start + max_line].decode("utf-8", "replace")) + 1,
+                f"expected a line of at most {max_line} bytes, found a longer one"
+                " (SYMBIONT_MAX_LINE_BYTES sets the limit)",
+            )
         nul = data.find(b"\x00")
         try:
             text = data.decode("utf-8")

@@ -24,6 +24,7 @@ from pddl.parser.domain import DomainParser
 from pddl.parser.problem import ProblemParser
 
 from symbiont.language.lexer import Source
+from symbiont.limits import limits, too_deep
 from symbiont.pddl.errors import PddlError
 from symbiont.pddl.places import PddlText
 
@@ -98,6 +99,15 @@ def _repaired(text: str) -> str:
 
 def _parse(source: Source, parser: Callable[[], Callable[[str], Any]], text: str) -> Any:
     # The package sets sys.tracebacklimit while it parses and may leave it set: restore it.
+    depth = limits().max_nesting
+    deep = too_deep(source.text, "pddl", depth)
+    if deep is not None:
+        raise source.error(
+            PddlError,
+            deep,
+            f"expected lists nested at most {depth} deep, found deeper"
+            " (SYMBIONT_MAX_NESTING sets the limit)",
+        )  # type: ignore[misc]
     saved = getattr(sys, "tracebacklimit", None)
     try:
         return parser()(text)

@@ -61,9 +61,20 @@ class _Entry:
     """The operator chosen to achieve this goal, once the goal has been expanded."""
 
 
-def _pattern_key(c: Condition) -> str:
-    """The condition's text with variables named as written, ignoring which use they are of."""
-    return str(c)
+def _pattern_key(c: Condition) -> tuple[object, ...]:
+    """The condition up to a renaming of its unbound variables (a variant): ``At(*from)`` and
+    ``At(*to)``, both unbound, are one goal. A goal that recurs only with fresh variables
+    (``At_robby(*to)`` <- ``Move(*from,*to)`` <- ``At_robby(*from)`` <- ...) is an infinite
+    regress too (2.3.4); comparing the written names missed it, and the stack grew for
+    ever, each cycle walking all of it (issue 15)."""
+    numbers: dict[object, int] = {}
+    key: list[object] = [c.name]
+    for a in c.args:
+        if isinstance(a, VarRef):
+            key.append((numbers.setdefault(a.variable, len(numbers)), a.suffix))
+        else:
+            key.append(str(a))
+    return tuple(key)
 
 
 class GoalEntry(Protocol):
