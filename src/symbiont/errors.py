@@ -17,7 +17,10 @@ One root, subclasses that carry where the problem is::
     ├── CapabilityError         a resource or capability built in code with impossible
     │                           values (also a ValueError); files raise ResourcesError
     └── AllocationError         no allocation meets the constraints (cannot, must,
-                                overrides); carries the subtask
+        │                       overrides); carries the subtask
+        └── AllocationRefused   the only resource that may do a subtask is expected to
+                                need more attempts than the bound: a run that could not
+                                end is refused (exit 1, not bad input)
 
 Planning failures are not exceptions: planners return a result object
 (``symbiont.planning.problem.PlanResult``) whose ``reason`` says what went wrong.
@@ -96,3 +99,9 @@ class AllocationError(SymbiontError):
         self.message = message
         self.subtask = subtask
         super().__init__(message)
+
+
+class AllocationRefused(AllocationError):
+    """A subtask's only permitted resource is expected to need more than
+    ``MAX_ATTEMPTS`` attempts per success: the run could not be expected to end, so it is
+    refused with the reason (exit status 1, issue 15)."""

@@ -41,6 +41,7 @@ from symbiont.language.terms import ObjectTypes
 from symbiont.limits import MAX_SECONDS
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
+from symbiont.schema import unknown_name
 from symbiont.tomlfile import TomlFile, toml_kind
 
 JOB_FILE = "job.toml"
@@ -270,7 +271,32 @@ def load_job(inputs: JobInputs) -> Job:
     problem = PlanningProblem(
         rules, state, goal, types or ObjectTypes(), frozenset(difficulties), inputs.durations
     )
+    _check_action_names(inputs, {r.name for r in rules})
     return Job(inputs.name or str(goal), problem, inputs.groupings, inputs)
+
+
+def _check_action_names(inputs: JobInputs, known: set[str]) -> None:
+    """``[durations]`` and ``[[task_tree.groups]]`` name actions of the job's own rules:
+    job.toml belongs to one job, so an unknown name is an error (``docs/input-checks.md``),
+    placed at the name."""
+    unknown_durations = [name for name, _ in inputs.durations if name not in known]
+    unknown_groups = [a for g in inputs.groupings for a in g.actions if a not in known]
+    if not (unknown_durations or unknown_groups):
+        return
+    if inputs.job_file is None:
+        name = (unknown_durations or unknown_groups)[0]
+        raise JobFileError("job", 1, 1, unknown_name(name, known, "action"))
+    toml = TomlFile(Source.read(inputs.job_file, JobFileError), JobFileError)
+    if unknown_durations:
+        name = unknown_durations[0]
+        raise toml.error(("durations", name), unknown_name(name, known, "action"), False)
+    groups = toml.data.get("task_tree", {}).get("groups", [])
+    for i, g in enumerate(groups):
+        for j, action in enumerate(g.get("actions", [])):
+            if action not in known:
+                raise toml.error(
+                    ("task_tree", "groups", i, "actions", j), unknown_name(action, known, "action")
+                )
 
 
 def _goal_source(text: str, place: tuple[str, int, int]) -> Source:

@@ -96,8 +96,8 @@ class Corpus:
 def load_corpus() -> Corpus:
     """The example inputs, and a plan file for each job the report's planner solves."""
     from symbiont.job import load_job, read_job_file
+    from symbiont.planners import PLANNERS
     from symbiont.planning.problem import Limits
-    from symbiont.planning.registry import PLANNERS
 
     corpus = Corpus()
     for name in JOBS:
@@ -780,7 +780,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         done[0] += 1
         if o.status != "ok":
             print(f"{o.status}: case {o.case.number} {' '.join(o.case.argv)} {o.case.mutations}")
-            print("   ", (o.detail or o.stderr).strip().splitlines()[-1:] or "", flush=True)
+            last = ((o.detail or o.stderr).strip().splitlines() or [""])[-1]
+            print("   ", last[:300], flush=True)
         if done[0] % 500 == 0:
             print(f"... {done[0]} cases, {time.monotonic() - started:.0f} s", flush=True)
 

@@ -14,8 +14,8 @@ import pytest
 
 from symbiont.interface.cli import main
 from symbiont.job import load_job, read_job_file
+from symbiont.planners import PLANNERS
 from symbiont.planning.problem import Limits, PlanStatus
-from symbiont.planning.registry import PLANNERS
 
 REPO = Path(__file__).resolve().parents[2]
 CRANFIELD = REPO / "examples" / "cranfield"

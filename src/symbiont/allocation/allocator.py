@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from symbiont.allocation.estimates import Estimate, actions_of, estimate
 from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES, AllocationPolicy, Cost
 from symbiont.allocation.resources import Resources
-from symbiont.errors import AllocationError
+from symbiont.errors import AllocationError, AllocationRefused
 from symbiont.planning.task_tree import Subtask, TaskTree
 
 
@@ -205,7 +205,8 @@ def _choices(
     if must is not None:
         e = estimates[names.index(must)]
         if not e.able:
-            raise AllocationError(
+            error = AllocationRefused if e.refused else AllocationError
+            raise error(
                 f"{_describe(subtask)}: {must} must do {forced[must]} but cannot do {e.blocked_by}",
                 subtask.id,
             )
@@ -213,7 +214,8 @@ def _choices(
     allowed = tuple(e.able for e in estimates)
     if not any(allowed):
         why = "; ".join(f"{e.resource} cannot do {e.blocked_by}" for e in estimates)
-        raise AllocationError(f"no resource may do {_describe(subtask)}: {why}", subtask.id)
+        error = AllocationRefused if any(e.refused for e in estimates) else AllocationError
+        raise error(f"no resource may do {_describe(subtask)}: {why}", subtask.id)
     constraint = None
     if sum(allowed) == 1 and len(estimates) > 1:
         only = names[allowed.index(True)]

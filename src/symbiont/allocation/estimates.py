@@ -37,6 +37,8 @@ class Estimate:
     """Probability that every element succeeds at its first attempt."""
     blocked_by: str | None = None
     """The action of the subtask that the resource cannot do, if any."""
+    refused: bool = False
+    """Whether it is blocked because it would need more than ``MAX_ATTEMPTS`` attempts."""
 
     @property
     def able(self) -> bool:
@@ -48,16 +50,29 @@ def actions_of(subtask: Subtask) -> tuple[str, ...]:
     return tuple(e.name.name for e in subtask.elements)
 
 
+MAX_ATTEMPTS = 50.0
+"""The most attempts per success (1 / p_success) a resource may be expected to need at an
+action: past it, the resource is refused that action, as if it could not do it, with the
+reason -- a run that retries 1e9 times never ends (issue 15)."""
+
+
 def estimate(subtask: Subtask, resource: Resource) -> Estimate:
     expected = variance = 0.0
     p_all = 1.0
     blocked = None
+    refused = False
     for action in actions_of(subtask):
-        if blocked is None and action in resource.cannot:
-            blocked = action
         c = resource.capability(action)
         p = c.p_success
+        if blocked is None and action in resource.cannot:
+            blocked = action
+        elif blocked is None and 1.0 / p > MAX_ATTEMPTS:
+            refused = True
+            blocked = (
+                f"{action} (p_success {p:g}: {1.0 / p:.3g} attempts expected per success,"
+                f" more than {MAX_ATTEMPTS:g})"
+            )
         expected += c.mean_s / p
         variance += c.spread_s**2 / p + c.mean_s**2 * (1 - p) / p**2
         p_all *= p
-    return Estimate(resource.name, expected, math.sqrt(variance), p_all, blocked)
+    return Estimate(resource.name, expected, math.sqrt(variance), p_all, blocked, refused)

@@ -84,9 +84,21 @@ class Scheduler:
         self.holds = 0
         self._queue: list[tuple[float, int, Callable[[], None]]] = []
         self._order = itertools.count()
+        self.stopped = False
+        self.deadline: float | None = None
+        """Simulated time past which ``on_deadline`` is called, once (issue 15)."""
+        self.on_deadline: Callable[[], None] = lambda: None
 
     def at(self, t: float, callback: Callable[[], None]) -> None:
-        heapq.heappush(self._queue, (t, next(self._order), callback))
+        if not self.stopped:
+            heapq.heappush(self._queue, (t, next(self._order), callback))
+
+    def stop(self) -> None:
+        """End the run: every event still waiting is dropped, no new one is kept, nothing
+        outside is waited for (the job was aborted: nothing may go on running, issue 15)."""
+        self.stopped = True
+        self.holds = 0
+        self._queue.clear()
 
     def after(self, delay: float, callback: Callable[[], None]) -> None:
         self.at(self.clock.now() + delay, callback)
@@ -105,6 +117,12 @@ class Scheduler:
     def run_next(self) -> None:
         """Advance the clock to the next event and run it."""
         t, _, callback = heapq.heappop(self._queue)
+        if self.deadline is not None and t > self.deadline:
+            self.clock.advance_to(max(self.deadline, self.clock.now()))
+            self.deadline = None
+            heapq.heappush(self._queue, (t, next(self._order), callback))
+            self.on_deadline()
+            return
         self.clock.advance_to(max(t, self.clock.now()))
         callback()
 
@@ -124,6 +142,8 @@ class Scheduler:
         """
         for _ in range(limit):
             self.bus.run_until_idle()
+            if self.stopped:
+                return
             if self.inbox is not None and self._from_outside():
                 continue
             if sync is None:

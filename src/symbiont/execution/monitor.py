@@ -121,7 +121,11 @@ class MonitorOptions:
     fault-free subtask takes over 3x its expected time now and then; 5x is a real problem."""
     planner: str = "search"
     max_recoveries: int = 5
-    """Reallocations and replans in a row, without a subtask completing, before giving up."""
+    """Reallocations and replans in a row, without a subtask of the plan completing (a
+    fix's own subtasks do not count), before giving up: the bound per incident."""
+    max_run_recoveries: int | None = None
+    """Reallocations and replans in the whole run before giving up; by default 3 + N/10
+    for the N subtasks of the first plan (issue 15)."""
 
 
 class AutomatedMonitor:
@@ -156,6 +160,11 @@ class AutomatedMonitor:
         self.set_aside: frozenset[str] = frozenset()
         """Sensors found faulty: not believed for the rest of the run."""
         self.in_a_row = 0
+        self.recoveries = 0
+        """Reallocations and replans in the whole run (bounded by ``run_bound``)."""
+        self.run_bound = options.max_run_recoveries
+        self.fix_subtasks: set[int] = set()
+        """The subtasks of a plan fix: their completing is not progress (issue 15)."""
         bus.subscribe(PlanReady, self.plan_ready)
         bus.subscribe(Dispatch, self.dispatched)
         bus.subscribe(SubtaskCompleted, self.completed)
@@ -167,6 +176,8 @@ class AutomatedMonitor:
         validation = validate_plan(self.job.problem, [_action(a) for a in m.plan])
         steps = list(validation.steps)
         tree = build_task_tree(self.job.name, steps, self.job.groupings)
+        if self.run_bound is None:
+            self.run_bound = 3 + len(tree.subtasks) // 10
         self._adopt(tree, steps)
 
     def _adopt(self, tree: TaskTree, steps: Sequence[PlanStep]) -> None:
@@ -398,17 +409,23 @@ class AutomatedMonitor:
         if incident.check == "time" and self.learn is not None:
             self.learn(cut_short(run.dispatch, self.clock.now() - run.start_s), interrupted)
         self.in_a_row += 1
-        if self.in_a_row > self.options.max_recoveries:
+        self.recoveries += 1
+        bound = self.run_bound if self.run_bound is not None else 3
+        if self.in_a_row > self.options.max_recoveries or self.recoveries > bound:
             incident.recovery = "gave up"
+            if self.in_a_row > self.options.max_recoveries:
+                why = (
+                    f"gave up after {self.options.max_recoveries} recoveries in a row with"
+                    " no subtask completing (a plan fix's own subtasks do not count)"
+                )
+            else:
+                why = f"gave up after {bound} recoveries in this run (3 + 1 per 10 subtasks)"
             self.bus.publish(
                 JobAborted(
                     time_s=self.clock.now(),
                     sender=AUTOMATED_MONITOR,
                     job=self.job.name,
-                    reason=(
-                        f"gave up after {self.options.max_recoveries} recoveries in a row with"
-                        f" no subtask completing; the last problem: {problem}"
-                    ),
+                    reason=f"{why}; the last problem: {problem}",
                 )
             )
             return decision
@@ -489,6 +506,11 @@ class AutomatedMonitor:
         steps = list(result.actions)
         tree = build_task_tree(self.job.name, steps, self.job.groupings)
         tree = _renumber(tree, self.next_id)
+        fixed, at = len(result.inserted), 0
+        for sub in tree.subtasks:
+            if at + len(sub.elements) <= fixed:
+                self.fix_subtasks.add(sub.id)
+            at += len(sub.elements)
         proposal = self.bus.request(
             AllocationRequested(
                 time_s=self.clock.now(), sender=AUTOMATED_MONITOR, task_tree=tree_data(tree)
@@ -667,7 +689,8 @@ class AutomatedMonitor:
         for s in self._took_effect(run.steps, self.world):
             apply_lists(s.delete_list, s.add_list, self.world)
         self.running = None
-        self.in_a_row = 0
+        if run.subtask.id not in self.fix_subtasks:
+            self.in_a_row = 0
         self.bus.publish(
             WorldModelUpdated(
                 time_s=self.clock.now(),

@@ -74,6 +74,8 @@ from symbiont.recovery.fixes import PlanFixes
 MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
 """The modules of a run that ``symbiont serve`` can also run alone, as they announce
 themselves (``monitor`` too, when the Automated Monitor watches the run)."""
+TIME_BOUND = 20.0
+"""A run ends when its simulated time passes this many times the expected makespan."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -368,6 +370,22 @@ def run_job(
 
         bus.on_presence(presence)
         sync = ClockMaster(bus, frozenset(external), lambda: recorder.end is not None)
+    # No run that cannot end (issue 15): an aborted job stops the simulation, whoever aborted
+    # it, and simulated time is bounded by 20 times the first expected makespan.
+    bus.subscribe(JobAborted, lambda m: scheduler.stop())
+
+    def deadline(m: Message) -> None:
+        if not isinstance(m, AllocationProposed) or m.expected_makespan_s <= 0:
+            return
+        if scheduler.deadline is None and not scheduler.stopped:
+            scheduler.deadline = clock.now() + TIME_BOUND * m.expected_makespan_s
+            bound = TIME_BOUND * m.expected_makespan_s
+            scheduler.on_deadline = lambda: executive.abort(
+                f"simulated time passed {TIME_BOUND:g} times the expected makespan"
+                f" ({bound:.0f} s of {m.expected_makespan_s:.0f} s expected)"
+            )
+
+    bus.add_sink(deadline)  # a reply: sinks see it, subscribers do not
     try:
         scheduler.after(0.0, executive.start)
         scheduler.run(sync=sync)

@@ -101,6 +101,10 @@ def run_allocate(args: argparse.Namespace) -> int:
     learner = state.learner(resources) if state is not None else None
     if learner is not None:
         resources = learner.resources()
+    from symbiont.namecheck import shared_file_warnings
+
+    for w in shared_file_warnings(job.problem, resources=path):
+        print(w, file=sys.stderr)
     overrides: dict[int, str] = {}
     for sid, resource in args.override:
         if sid in overrides and overrides[sid] != resource:

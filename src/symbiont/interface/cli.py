@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from symbiont.errors import SymbiontError
+from symbiont.errors import AllocationRefused, SymbiontError
 from symbiont.exitcodes import ExitCode
 from symbiont.interface.flags import check_flags
 from symbiont.interface.job_args import add_job_arguments, job_from_args
@@ -274,10 +274,15 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _check(args: argparse.Namespace) -> int:
     from symbiont.language.lint import lint_rules
+    from symbiont.namecheck import shared_file_warnings
 
     job = job_from_args(args)
     problem = job.problem
-    warnings = lint_rules(problem.rules, problem.difficulties)
+    i = job.inputs
+    warnings = [
+        *map(str, lint_rules(problem.rules, problem.difficulties)),
+        *shared_file_warnings(problem, i.resources, i.sensors, i.recovery),
+    ]
     for w in warnings:
         print(w)
     print(
@@ -353,6 +358,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command in PDDL_COMMANDS:
             return PDDL_COMMANDS[args.command](args)
         return _check(args)
+    except AllocationRefused as e:  # a run that could not end: refused, not bad input
+        print(f"symbiont: refused: {e}", file=sys.stderr)
+        return ExitCode.ABORTED
     except SymbiontError as e:
         print(e, file=sys.stderr)
         return ExitCode.BAD_INPUT

@@ -154,6 +154,11 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
         )
     resources = read_resources(path)
     truth = read_resources(args.truth) if args.truth else None
+    from symbiont.namecheck import shared_file_warnings
+
+    sensors = None if args.no_monitor else job.inputs.sensors
+    for w in shared_file_warnings(job.problem, path, sensors, job.inputs.recovery):
+        print(w, file=sys.stderr)
     console = Console(highlight=False)
     wrong = _web_flags_wrong(args, resources.names)
     if wrong:

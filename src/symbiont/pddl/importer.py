@@ -202,7 +202,16 @@ class _Translation:
         def term(t: Any) -> Param:
             if isinstance(t, Constant):
                 return self.names.of(t.name)
-            return refs[str(t.name).casefold()]
+            ref = refs.get(str(t.name).casefold())
+            if ref is None:  # the package does not check that a variable is a parameter
+                name = str(t.name)
+                shown = name if len(name) <= 40 else name[:37] + "..."
+                raise lists.error(
+                    where.start,
+                    f"expected a parameter of {action.name} for the variable ?{shown},"
+                    " found it undeclared",
+                )
+            return ref
 
         def condition(p: Predicate) -> Condition:
             return Condition(self.names.of(p.name), tuple(term(t) for t in p.terms))

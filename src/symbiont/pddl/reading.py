@@ -107,7 +107,7 @@ def _parse(source: Source, parser: Callable[[], Callable[[str], Any]], text: str
             deep,
             f"expected lists nested at most {depth} deep, found deeper"
             " (SYMBIONT_MAX_NESTING sets the limit)",
-        )  # type: ignore[misc]
+        )
     saved = getattr(sys, "tracebacklimit", None)
     try:
         return parser()(text)
