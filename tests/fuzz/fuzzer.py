@@ -9,8 +9,9 @@ operation, a fork and SIGKILL can). A case fails when
 
 * ``crash``: an exception escapes ``main`` or a traceback is printed;
 * ``hang``: the worker is still running after the timeout (5 s by default);
-* ``unplaced``: it exits 2 (bad input) but its last line of standard error is not one
-  ``FILE:LINE:COL: message`` line (nor argparse's ``symbiont CMD: error: ...``).
+* ``unplaced``: it exits 2 (bad input) but its standard error is not one
+  ``FILE:LINE:COL: message`` line (placed warnings may come before it), nor argparse's
+  usage and ``symbiont CMD: error: ...``.
 
 A failing case is saved as a folder (its files, ``argv.json``, the worker's output) so that
 ``python tests/fuzz/fuzzer.py --replay FOLDER`` runs it again. Cases are numbered and each is
@@ -57,7 +58,7 @@ JOBS = ("cranfield", "pin-kitting", "sussman", "blocksworld", "gripper", "cranfi
 PLACED = re.compile(r"^[^\n]*?:\d+:\d+: \S")
 ARGPARSE = re.compile(r"^symbiont( [a-z-]+)?: error: ")
 TIMEOUT_S = 5.0  # CPU seconds after which a worker is a hang, and killed
-WALL_LIMIT_S = 60.0  # wall seconds after which a worker is killed whatever its CPU time
+WALL_LIMIT_S = 300.0  # wall seconds after which a worker is killed whatever its CPU time
 HANG_CPU_S = TIMEOUT_S
 
 
@@ -359,7 +360,7 @@ def m_toml(data: bytes, rng: random.Random) -> bytes:
     """Rename, retype, delete or add a key of the parsed file; write it back as TOML."""
     try:
         doc = tomllib.loads(data.decode())
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError):
+    except (ValueError, RecursionError):  # not UTF-8, not TOML, a number past the limits
         return m_delete(data, rng)
     paths = [p for p in _walk(doc) if p]
     if not paths:
@@ -596,8 +597,11 @@ def _judge(case: Case, folder: Path, code: int | None, seconds: float, cpu: floa
         return Outcome(case, "crash", code, seconds, stderr[-2000:], tb or stderr[-4000:], cpu)
     if code == 2:
         lines = [line for line in stderr.splitlines() if line.strip()]
+        errors = [line for line in lines if ": warning: " not in line]
         last = lines[-1] if lines else ""
-        if not (PLACED.match(last) or ARGPARSE.match(last)):
+        argparse_error = ARGPARSE.match(last) is not None  # after its usage lines
+        placed = all(PLACED.match(line) for line in lines) and len(errors) == 1
+        if not (placed or argparse_error):
             return Outcome(case, "unplaced", code, seconds, stderr[-2000:], last, cpu)
     return Outcome(case, "ok", code, seconds, stderr[-500:], "", cpu)
 
@@ -729,6 +733,15 @@ def summary(outcomes: list[Outcome]) -> dict[str, object]:
         "max_wall_s": round(seconds[-1], 3) if seconds else 0.0,
         "max_cpu_s": round(cpu[-1], 3) if cpu else 0.0,
         "total_cpu_s": round(sum(cpu), 1),
+        "slowest": [
+            {
+                "number": o.case.number,
+                "cpu_s": round(o.cpu, 2),
+                "argv": " ".join(o.case.argv),
+                "mutations": list(o.case.mutations),
+            }
+            for o in sorted(outcomes, key=lambda o: -o.cpu)[:5]
+        ],
     }
 
 
@@ -775,6 +788,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0 if o.status == "ok" else 1
     started = time.monotonic()
     done = [0]
+    tally: dict[str, int] = {}
 
     def progress(o: Outcome) -> None:
         done[0] += 1
@@ -782,8 +796,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{o.status}: case {o.case.number} {' '.join(o.case.argv)} {o.case.mutations}")
             last = ((o.detail or o.stderr).strip().splitlines() or [""])[-1]
             print("   ", last[:300], flush=True)
+        tally[o.status] = tally.get(o.status, 0) + 1
         if done[0] % 500 == 0:
-            print(f"... {done[0]} cases, {time.monotonic() - started:.0f} s", flush=True)
+            print(f"... {done[0]} cases, {time.monotonic() - started:.0f} s, {tally}", flush=True)
 
     outcomes = fuzz(
         args.cases, args.seed, args.jobs, args.timeout, args.failures, args.start, progress

@@ -371,13 +371,16 @@ def run_job(
         bus.on_presence(presence)
         sync = ClockMaster(bus, frozenset(external), lambda: recorder.end is not None)
     # No run that cannot end (issue 15): an aborted job stops the simulation, whoever aborted
-    # it, and simulated time is bounded by 20 times the first expected makespan.
+    # it, and simulated (virtual) time is bounded by 20 times the first expected makespan.
     bus.subscribe(JobAborted, lambda m: scheduler.stop())
+
+    virtual = isinstance(clock, VirtualClock)
 
     def deadline(m: Message) -> None:
         if not isinstance(m, AllocationProposed) or m.expected_makespan_s <= 0:
             return
-        if scheduler.deadline is None and not scheduler.stopped:
+        # on a real clock, time is the wall's: at a high speed, computing counts too
+        if scheduler.deadline is None and not scheduler.stopped and virtual:
             scheduler.deadline = clock.now() + TIME_BOUND * m.expected_makespan_s
             bound = TIME_BOUND * m.expected_makespan_s
             scheduler.on_deadline = lambda: executive.abort(
