@@ -56,6 +56,7 @@ PDDL_SETS = (
 # resources, sensors, recovery and scenario files.
 JOBS = ("cranfield", "pin-kitting", "sussman", "blocksworld", "gripper", "cranfield-disassembly")
 PLACED = re.compile(r"^[^\n]*?:\d+:\d+: \S")
+INFO = re.compile(r"^capabilities: ")  # which capabilities a run uses (issue 14)
 ARGPARSE = re.compile(r"^symbiont( [a-z-]+)?: error: ")
 TIMEOUT_S = 5.0  # CPU seconds after which a worker is a hang, and killed
 WALL_LIMIT_S = 300.0  # wall seconds after which a worker is killed whatever its CPU time
@@ -596,7 +597,7 @@ def _judge(case: Case, folder: Path, code: int | None, seconds: float, cpu: floa
     if tb or "Traceback (most recent call last)" in stderr or code in (70, 98, 99):
         return Outcome(case, "crash", code, seconds, stderr[-2000:], tb or stderr[-4000:], cpu)
     if code == 2:
-        lines = [line for line in stderr.splitlines() if line.strip()]
+        lines = [line for line in stderr.splitlines() if line.strip() and not INFO.match(line)]
         errors = [line for line in lines if ": warning: " not in line]
         last = lines[-1] if lines else ""
         argparse_error = ARGPARSE.match(last) is not None  # after its usage lines

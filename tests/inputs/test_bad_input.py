@@ -19,12 +19,15 @@ from symbiont.planning.problem import Limits, PlanStatus
 
 REPO = Path(__file__).resolve().parents[2]
 CRANFIELD = REPO / "examples" / "cranfield"
+INFO = "capabilities: "
 PLACED = re.compile(r"^[^\n]+:\d+:\d+: \S")
 
 
 def one_placed_line(capsys: pytest.CaptureFixture[str], code: int) -> str:
     out = capsys.readouterr()
-    lines = [line for line in out.err.splitlines() if line.strip()]
+    # "capabilities: ..." says which capabilities a run uses (issue 14), once every input has
+    # loaded: a scenario step past the plan is found after it, when the plan is made
+    lines = [line for line in out.err.splitlines() if line.strip() and not line.startswith(INFO)]
     assert code == 2, out
     assert len(lines) == 1 and PLACED.match(lines[0]), out.err
     assert "Traceback" not in out.err

@@ -100,7 +100,11 @@ def test_a_must_do_action_of_p_success_1e_9_is_refused_at_allocation(
         ["run", str(job), "--approve", "--runs", str(tmp_path / "runs")],
     ):
         assert main(argv) == 1
-        err = capsys.readouterr().err.strip().splitlines()
+        err = [
+            line
+            for line in capsys.readouterr().err.strip().splitlines()
+            if not line.startswith("capabilities: ")  # which ones the run uses (issue 14)
+        ]
         assert len(err) == 1
         assert err[0].startswith("symbiont: refused: subtask 85 (Complete_Assembly(Benchmark))")
         assert "1e+09 attempts expected per success, more than 50" in err[0]

@@ -373,8 +373,12 @@ def parse_plan(source: Source) -> tuple[Condition, ...]:
             start += len(line_text.lstrip()) - len(line_text.lstrip()[len(number) :].lstrip())
             body = rest.strip()
         line, col = source.place(start)
-        text = "\n" * (line - 1) + " " * (col - 1) + body
-        action = parse_goal(Source(source.name, text))
+        try:  # the line alone: padding it to its place made reading a plan quadratic
+            action = parse_goal(Source(source.name, body))
+        except ConditionSyntaxError as e:
+            raise ConditionSyntaxError(
+                e.file, line + e.line - 1, (col + e.col - 1) if e.line == 1 else e.col, e.message
+            ) from None
         if not action.is_ground:
             raise source.error(
                 ConditionSyntaxError, start, f"expected a ground action, found {action}"
