@@ -8,10 +8,10 @@ would not end fails instead of hanging (no wall-clock time is asserted).
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
+from edited_jobs import edited_cranfield
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.messages import JobAborted, Message, SubtaskCompleted
@@ -38,16 +38,6 @@ class _Bounded:
         self.messages.append(m)
         if len(self.messages) > MESSAGE_BOUND:
             raise AssertionError(f"the run sent more than {MESSAGE_BOUND} messages: no end")
-
-
-def _job(tmp_path: Path, file: str, old: str, new: str) -> Path:
-    job = tmp_path / "job"
-    shutil.copytree(CRANFIELD, job)
-    path = job / file
-    text = path.read_text()
-    assert old in text
-    path.write_text(text.replace(old, new))
-    return job
 
 
 def _run(folder: Path, tmp_path: Path, watch: _Bounded) -> RunSummary:
@@ -77,7 +67,7 @@ def test_a_sensor_model_that_never_confirms_a_grasp_ends_the_run_with_a_reason(
 ) -> None:
     file, old, new = NEVER_ENDING[name]
     watch = _Bounded()
-    summary = _run(_job(tmp_path, file, old, new), tmp_path, watch=watch)
+    summary = _run(edited_cranfield(tmp_path, file, old, new), tmp_path, watch=watch)
     assert not summary.completed
     assert "gave up after" in summary.reason
     # recoveries: at most 5 in a row (the fix's own Move_Arm completing does not reset the
@@ -94,7 +84,7 @@ def test_a_must_do_action_of_p_success_1e_9_is_refused_at_allocation(
 ) -> None:
     old = "Complete_Assembly = { mean_s = 15.0, spread_s = 5.0, p_success = 0.99 }"
     new = "Complete_Assembly = { mean_s = 15.0, spread_s = 5.0, p_success = 1e-9 }"
-    job = _job(tmp_path, "resources.toml", old, new)
+    job = edited_cranfield(tmp_path, "resources.toml", old, new)
     for argv in (
         ["allocate", str(job)],
         ["run", str(job), "--approve", "--runs", str(tmp_path / "runs")],
@@ -115,7 +105,7 @@ def test_a_capability_of_50_expected_attempts_is_still_allowed(
 ) -> None:
     old = "Complete_Assembly = { mean_s = 15.0, spread_s = 5.0, p_success = 0.99 }"
     new = "Complete_Assembly = { mean_s = 15.0, spread_s = 5.0, p_success = 0.02 }"
-    assert main(["allocate", str(_job(tmp_path, "resources.toml", old, new))]) == 0
+    assert main(["allocate", str(edited_cranfield(tmp_path, "resources.toml", old, new))]) == 0
 
 
 def test_simulated_time_is_bounded_by_20_times_the_expected_makespan(tmp_path: Path) -> None:

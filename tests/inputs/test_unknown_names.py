@@ -4,10 +4,10 @@ not a parameter of its action. Each was silently ignored (or a KeyError) on the 
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
+from edited_jobs import edited_cranfield
 
 from symbiont.interface.cli import main
 
@@ -16,20 +16,10 @@ CRANFIELD = REPO / "examples" / "cranfield"
 GRIPPER_PDDL = REPO / "tests" / "fixtures" / "ipc" / "gripper"
 
 
-def _job(tmp_path: Path, file: str, old: str, new: str) -> Path:
-    job = tmp_path / "job"
-    shutil.copytree(CRANFIELD, job)
-    path = job / file
-    text = path.read_text()
-    assert old in text
-    path.write_text(text.replace(old, new, 1))
-    return job
-
-
 def test_an_unknown_action_in_a_task_tree_group_is_an_error(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    job = _job(tmp_path, "job.toml", '"Move_Arm"]', '"Move_arm"]')
+    job = edited_cranfield(tmp_path, "job.toml", '"Move_Arm"]', '"Move_arm"]')
     assert main(["plan", str(job)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"{job / 'job.toml'}:")
@@ -39,7 +29,7 @@ def test_an_unknown_action_in_a_task_tree_group_is_an_error(
 def test_an_unknown_action_in_durations_is_an_error(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    job = _job(
+    job = edited_cranfield(
         tmp_path,
         "job.toml",
         "[[task_tree.groups]]",
@@ -83,7 +73,7 @@ def test_an_unknown_name_in_a_shared_file_is_a_placed_warning(
     name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     file, old, new, message = SHARED[name]
-    job = _job(tmp_path, file, old, new)
+    job = edited_cranfield(tmp_path, file, old, new)
     code = main(["check", str(job), "--coverage", "none"])
     out = capsys.readouterr().out
     warnings = [line for line in out.splitlines() if line.startswith(str(job / file))]
