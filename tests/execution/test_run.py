@@ -79,6 +79,7 @@ def test_runs_are_reproducible_from_the_seed(tmp_path: Path) -> None:
 def _without_start(line: str) -> dict[str, object]:
     data = json.loads(line)
     assert data.pop("started_utc")
+    assert data.pop("run_id")  # the log's name: its wall-clock start
     return data
 
 

@@ -41,3 +41,18 @@ class ClockError(BusError):
 
 class EventLogError(BusError, InputError):
     """An event log line that is not a message, with its place in the log."""
+
+
+class JournalWriteError(BusError):
+    """The event log could not be written (a full disk, an unwritable folder): the
+    environment failed, not the input (exit status 3). ``path`` is the journal."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{path}: cannot write the event log: {reason}")
+
+
+class SimulatedCrash(BaseException):  # noqa: N818 - not an error: the test hook's kill
+    """Raised by an event log built with ``crash_after=k`` once message k is written: the
+    in-process stand-in for the SIGKILL of ``SYMBIONT_CRASH_AFTER_MESSAGE`` (tests)."""
