@@ -64,3 +64,26 @@ def test_the_crash_hook_kills_after_line_k(tmp_path: Path) -> None:
     assert done.returncode == -9
     (log,) = tmp_path.glob("*.jsonl")
     assert len(read_events(log)) == 40
+
+
+def test_a_full_disk_names_the_journal_exits_3_and_leaves_whole_lines(tmp_path: Path) -> None:
+    small = tmp_path / "small"
+    small.mkdir()
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=96k", "tmpfs", str(small)], capture_output=True
+    )
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.decode().strip()}")
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "symbiont", "run", str(REPO / "examples" / "cranfield"),
+             "--approve", "--no-learning", "--runs", str(small)],
+            capture_output=True, text=True, timeout=300,
+        )  # fmt: skip
+        assert done.returncode == 3, done.stderr
+        (log,) = small.glob("*.jsonl")
+        assert f"{log}: cannot write the event log: No space left on device" in done.stderr
+        assert "Traceback" not in done.stderr
+        assert len(read_events(log)) > 0  # whole lines only: the failed write was cut back
+    finally:
+        subprocess.run(["umount", str(small)], capture_output=True)

@@ -37,7 +37,11 @@ def learning_job(tmp_path: Path) -> Path:
 
 def summary_lines(stdout: str) -> list[str]:
     """The run's summary without its event log's name (a timestamp)."""
-    return [line for line in stdout.splitlines() if not line.startswith("event log:")]
+    return [
+        line  # (a long name wraps onto a line of its own)
+        for line in stdout.splitlines()
+        if not line.startswith("event log:") and not line.endswith(".jsonl")
+    ]
 
 
 def test_the_readme_run_is_reproduced_twice_in_a_row(tmp_path: Path) -> None:

@@ -47,6 +47,8 @@ class JournalWriteError(BusError):
     """The event log could not be written (a full disk, an unwritable folder): the
     environment failed, not the input (exit status 3). ``path`` is the journal."""
 
+    exit_status = 3  # symbiont.exitcodes.ExitCode.ENVIRONMENT
+
     def __init__(self, path: str, reason: str) -> None:
         self.path = path
         self.reason = reason

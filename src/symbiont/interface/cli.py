@@ -363,7 +363,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return ExitCode.ABORTED
     except SymbiontError as e:
         print(e, file=sys.stderr)
-        return ExitCode.BAD_INPUT
+        # bad input, unless the error says the environment failed (a full disk under the log)
+        return ExitCode(getattr(e, "exit_status", ExitCode.BAD_INPUT))
     except OSError as e:  # an output that cannot be written, a full disk: not the input's fault
         print(f"{e.filename or 'symbiont'}:1:1: {e.strerror}", file=sys.stderr)
         return ExitCode.ENVIRONMENT
