@@ -199,6 +199,6 @@ def test_cranfield_emt_first_rows_are_appendix_c() -> None:
     from symbiont.planning.emt import build_emt
 
     expected = json.loads((CRANFIELD_SEED / "expected-emt-appendix-c.json").read_text())
-    rows = emt_json(build_emt(PLANNER.plan(load_example("cranfield").problem).steps))
+    rows = emt_json(build_emt(PLANNER.plan(load_example("cranfield").problem).steps), rows=True)
     got = [{k: r[k] for k in ("subtask", "preconditions", "continuing")} for r in rows[:14]]
     assert got == expected
