@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -111,17 +112,21 @@ def test_a_stuck_sensor_is_detected() -> None:
     assert s.incidents and s.incidents[0].decision == "ignore"
 
 
+SOAK_RUNS = int(os.environ.get("SYMBIONT_SOAK_RUNS", "100"))
+
+
 @pytest.mark.slow
 def test_soak_random_fault_scenarios() -> None:
-    """500 seeded random fault scenarios: every run reaches the goal or stops with a reason;
-    never an exception, never a model that disagrees with the cell (benchmarks/soak.py
-    prints the table)."""
-    report = soak(JOB, RESOURCES, Monitoring(MODEL, FIXES), runs=500)
+    """The first SOAK_RUNS (100; ``make soak`` runs 500) seeded random fault scenarios: every
+    run reaches the goal or stops with a reason; never an exception, never a model that
+    disagrees with the cell (benchmarks/soak.py prints the table). A sample since the sound
+    grounding (issue 9) made each replan's search about 10x slower."""
+    report = soak(JOB, RESOURCES, Monitoring(MODEL, FIXES), runs=SOAK_RUNS)
     counts = report.counts()
     print(f"soak: {dict(counts)}")
     assert not report.problems, [(r.index, r.problem) for r in report.problems]
-    assert sum(counts.values()) == 500
-    assert counts[REACHED] > 400  # most faults are recovered from
+    assert sum(counts.values()) == SOAK_RUNS
+    assert counts[REACHED] > 0.8 * SOAK_RUNS  # most faults are recovered from
     assert set(report.fault_counts()) == {"drop", "miss", "slow", "stuck"}
 
 
