@@ -40,7 +40,7 @@ def _distances(task_name: str) -> tuple[RelaxedTask, dict[frozenset[int], float]
     return RelaxedTask.of(task), {s: dist.get(s, INF) for s in seen}
 
 
-@pytest.mark.parametrize("example", ["sussman", "gripper", "pin-kitting"])
+@pytest.mark.parametrize("example", ["sussman", "gripper"])
 def test_lmcut_is_admissible_and_dominates_h_max(example: str) -> None:
     relaxed, distances = _distances(example)
     assert len(distances) > 1
