@@ -99,9 +99,10 @@ def test_durations_make_optimal_minimise_time(tmp_path: Path) -> None:
     job = load_job(read_job_file(folder))
     result = OptimalPlanner().plan(job.problem)
     assert result.solved
-    # the slow feeder is avoided: the small pin comes from its bin (Find, Move_Arm, Grasp)
+    # the slow feeder is avoided: a small pin comes from its bin (Find, Move_Arm, Grasp); the
+    # sound grounding (issue 9) can Find either small pin, so which one is a tie
     assert not any(a.startswith("Pick_from_feeder") for a in result.plan)
-    assert "Grasp(Small_pin_1)" in result.plan
+    assert any(a.startswith("Grasp(Small_pin_") for a in result.plan)
     seconds = sum(dict(job.problem.durations).get(s.name.name, 1.0) for s in result.steps)
     # 13 actions: 4 Move_Arm and 2 Grasp at 2 s, 7 others at 1 s; the feeder costs 32 s more
     assert len(result.steps) == 13 and seconds == 4 * 2 + 2 * 2 + 7 * 1
