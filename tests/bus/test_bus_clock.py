@@ -9,18 +9,7 @@ import pytest
 from symbiont.bus.clock import Clock, RealClock, VirtualClock
 from symbiont.bus.errors import ClockError
 
-
-class FakeTime:
-    def __init__(self) -> None:
-        self.t = 100.0
-        self.slept: list[float] = []
-
-    def monotonic(self) -> float:
-        return self.t
-
-    def sleep(self, seconds: float) -> None:
-        self.slept.append(seconds)
-        self.t += seconds
+from fake_time import FakeTime
 
 
 def test_virtual_clock_jumps_to_the_time_asked() -> None:

@@ -7,18 +7,7 @@ import pytest
 from symbiont.bus.clock import PacedClock
 from symbiont.bus.errors import ClockError
 
-
-class FakeTime:
-    def __init__(self) -> None:
-        self.t = 100.0
-        self.slept: list[float] = []
-
-    def monotonic(self) -> float:
-        return self.t
-
-    def sleep(self, s: float) -> None:
-        self.slept.append(s)
-        self.t += s
+from fake_time import FakeTime
 
 
 def clock(speed: float) -> tuple[PacedClock, FakeTime]:
