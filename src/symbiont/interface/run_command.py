@@ -435,7 +435,16 @@ def _print_summary(console: Console, s: RunSummary) -> None:
     for line in incident_lines(s):
         console.print(line)
     if s.log is not None:
-        console.print(f"event log: {s.log}")
+        console.print(f"event log: {_shown(s.log)}")
+
+
+def _shown(path: Path) -> Path:
+    """A path as the user would write it: relative to the current folder when inside it (the
+    journal keeps it absolute, so that it can be found from anywhere)."""
+    try:
+        return path.relative_to(Path.cwd())
+    except ValueError:
+        return path
 
 
 def incident_lines(s: RunSummary) -> list[str]:
