@@ -60,9 +60,8 @@ def answer(m: GoalGiven) -> PlanFailed:
     return PlanFailed(time_s=0, sender="p", correlation_id=m.correlation_id, reason="-")
 
 
-def in_process_round_trip(n: int) -> list[float]:
-    bus = InProcessBus()
-    bus.respond(GoalGiven, answer)
+def timed_requests(bus: InProcessBus | ZenohBus, n: int) -> list[float]:
+    """The seconds of each of ``n`` requests answered by the bus's responder of GoalGiven."""
     out = []
     for _ in range(n):
         t = time.perf_counter()
@@ -70,6 +69,12 @@ def in_process_round_trip(n: int) -> list[float]:
         out.append(time.perf_counter() - t)
         bus.run_until_idle()
     return out
+
+
+def in_process_round_trip(n: int) -> list[float]:
+    bus = InProcessBus()
+    bus.respond(GoalGiven, answer)
+    return timed_requests(bus, n)
 
 
 def zenoh_figures(round_trips: int, messages: int) -> dict[str, float]:
@@ -82,12 +87,7 @@ def zenoh_figures(round_trips: int, messages: int) -> dict[str, float]:
         )
         while "peer" not in bus.present():
             bus.wait(0.1)
-        times = []
-        for _ in range(round_trips):
-            t = time.perf_counter()
-            bus.request(GoalGiven(time_s=0, sender="h", job="j", goal=()))
-            times.append(time.perf_counter() - t)
-            bus.run_until_idle()
+        times = timed_requests(bus, round_trips)
         message = JobAborted(time_s=0, sender="e", job="j", reason="r")
         t = time.perf_counter()
         for _ in range(messages):
