@@ -104,6 +104,9 @@ class Universe:
     after another is taken off its end."""
     complete: bool
     """No rule builds names and every ``*`` variable occurs in a precondition."""
+    ordered: tuple[str, ...] = ()
+    """``terms`` sorted: what a free variable ranges over, in an order that does not depend on
+    the interpreter's string hashing, so that every planner is deterministic."""
 
 
 def universe(problem: PlanningProblem) -> Universe:
@@ -137,7 +140,7 @@ def universe(problem: PlanningProblem) -> Universe:
             name[: len(name) - len(t)] for t in texts if len(name) > len(t) and name.endswith(t)
         )
     terms = stripped | {c + t for c in stripped for t in texts}
-    return Universe(frozenset(terms), frozenset(texts), complete)
+    return Universe(frozenset(terms), frozenset(texts), complete, tuple(sorted(terms)))
 
 
 def _conditions(problem: PlanningProblem) -> Iterator[Condition]:
@@ -303,7 +306,7 @@ def _instances(
             yield binding
             continue
         domains = [
-            problem.types.objects_of.get(v.type, ()) if v.type is not None else terms.terms
+            problem.types.objects_of.get(v.type, ()) if v.type is not None else terms.ordered
             for v in free
         ]
         for values in itertools.product(*domains):
