@@ -177,7 +177,11 @@ def plot(series: list[dict[str, Any]], path: Path) -> None:
             style = "-" if s["explore"] else "--"
             for k, t in enumerate(s["trials"]):
                 ys = [t["prior_regret"], *t["regret"]]
-                label = s["name"] if k == 0 else None
+                first = t["first_seed"]
+                seeds = f"seeds {first}..{first + len(t['regret']) - 1}"
+                label = f"{s['name']}, {seeds}" if k <= 1 else None
+                if k == 1 and len(s["trials"]) > 2:
+                    label = f"{s['name']}, later seed ranges (lighter)"
                 color = "C0" if s["explore"] else "C3"
                 alpha = 1.0 if k == 0 else 0.35
                 ax.plot(
