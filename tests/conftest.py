@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -51,3 +53,13 @@ def problem_from() -> ProblemFactory:
 
 def load_example(name: str) -> Job:
     return load_job(read_job_file(EXAMPLES / name))
+
+
+def symbiont(*argv: str, stdin: str | None = None) -> subprocess.CompletedProcess[str]:
+    """``python -m symbiont ARGV`` from the repository, a real process; ``stdin`` its input
+    (none: no input at all, as when piped from nothing)."""
+    return subprocess.run(
+        [sys.executable, "-m", "symbiont", *argv],
+        capture_output=True, text=True, cwd=REPO, input=stdin,
+        stdin=None if stdin is not None else subprocess.DEVNULL,
+    )  # fmt: skip

@@ -59,6 +59,7 @@ _KEYS = {
     "sensors",
     "recovery",
     "learned",
+    "planner",
 }
 
 
@@ -88,6 +89,8 @@ class JobInputs:
     """Where the job learns its resources' capabilities (3.1): the learned file's summary,
     beside its observation log; made by the first run that learns. None: the job does not
     learn unless a run says ``--learn FILE``."""
+    planner: str | None = None
+    """The planner the job asks for (``planner = "search"``); ``--planner`` overrides it."""
     goal_place: tuple[str, int, int] = ("--goal", 1, 1)
     """Where the goal text was written, for error messages."""
     goal_verbatim: bool = True
@@ -164,9 +167,23 @@ def read_job_file(path: Path) -> JobInputs:
         recovery=file("recovery"),
         job_file=path,
         learned=None if text("learned") is None else path.parent / str(text("learned")),
+        planner=_planner(text("planner"), toml),
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
     )
+
+
+def _planner(name: str | None, toml: TomlFile[JobFileError]) -> str | None:
+    """``planner = "..."``: one of the registry's (``symbiont.planners``)."""
+    if name is None:
+        return None
+    from symbiont.planners import PLANNERS
+
+    if name not in PLANNERS:
+        raise toml.error(
+            ("planner",), f"expected a planner of {', '.join(sorted(PLANNERS))}, found {name!r}"
+        )
+    return name
 
 
 def _durations(table: object, toml: TomlFile[JobFileError]) -> tuple[tuple[str, float], ...]:

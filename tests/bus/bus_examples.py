@@ -8,6 +8,7 @@ from symbiont.bus.messages import (
     EXECUTIVE,
     HUMAN_INTERFACE,
     JOB_PLANNER,
+    SIMULATED_CELL,
     AllocationApproved,
     AllocationOverridden,
     AllocationProposed,
@@ -15,11 +16,15 @@ from symbiont.bus.messages import (
     AllocationRequested,
     ApprovalRequested,
     Assignment,
+    Choice,
     ContinuingSpan,
     Discrepancy,
     Dispatch,
     EmtRowData,
     ExpectedReading,
+    FaultInjected,
+    GoalChecked,
+    GoalCheckRequested,
     GoalGiven,
     HumanDecision,
     HumanDecisionRequested,
@@ -39,6 +44,7 @@ from symbiont.bus.messages import (
     ReallocateRequested,
     ReplanRequested,
     RunStarted,
+    SensorCheck,
     SensorReading,
     SubtaskCompleted,
     SubtaskData,
@@ -229,12 +235,31 @@ EXAMPLES: tuple[Message, ...] = (
         resource="robot",
         problem="Grasped(Lever) no longer holds while moving to Jig_axis",
         condition="Grasped(Lever)",
+        options=("replan", "ignore"),
+        label="3",
+        name="Move_Arm(Lever:Hover_pos,Jig_axis)",
+        check="continuing",
+        readings=(
+            SensorCheck("tactile", "1", "0", False),
+            SensorCheck("gripper_width", ">0", "8", True),
+        ),
+        elapsed_s=4.5,
+        expected_s=8.0,
+        choices=(
+            Choice(
+                "replan",
+                "insert the plan fix for dropped(Lever) (3 steps), then go on",
+                ("Find(Lever)", "Move_Arm(Curr_Loc,Lever:Hover_pos)", "Grasp(Lever)"),
+            ),
+            Choice("ignore", "carry on with the subtask; the world model follows the sensors"),
+        ),
     ),
     HumanDecision(
         time_s=33.0,
         sender=HUMAN_INTERFACE,
         correlation_id="automated_monitor#1",
         decision="replan",
+        decided_by="script",
     ),
     OperatorAction(
         time_s=33.0,
@@ -281,6 +306,15 @@ EXAMPLES: tuple[Message, ...] = (
         reason="dropped(Lever): Find(Lever), Move_Arm(Curr_Loc,Lever:Hover_pos), Grasp(Lever)",
         latency_s=0.002,
         continuing_spans=SPANS,
+    ),
+    FaultInjected(
+        time_s=55.0, sender=SIMULATED_CELL, kind="drop", subtask_id=8, detail="dropped(Lever)"
+    ),
+    GoalCheckRequested(
+        time_s=120.5, sender=EXECUTIVE, correlation_id="executive#9", job="cranfield"
+    ),
+    GoalChecked(
+        time_s=120.5, sender=AUTOMATED_MONITOR, correlation_id="executive#9", verdict="holds"
     ),
     JobCompleted(time_s=120.5, sender=EXECUTIVE, job="cranfield", makespan_s=120.5),
     JobAborted(time_s=120.5, sender=EXECUTIVE, job="cranfield", reason="the human stopped it"),

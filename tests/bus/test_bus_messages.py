@@ -18,7 +18,9 @@ from symbiont.bus import messages
 from symbiont.bus.errors import BusError, MessageDecodeError
 from symbiont.bus.messages import (
     CHECKS,
+    DECIDED_BY,
     DECISIONS,
+    GOAL_VERDICTS,
     MESSAGE_TYPES,
     OPERATOR_ACTIONS,
     REPLY_TYPES,
@@ -50,6 +52,8 @@ CONSTRAINED: dict[str, st.SearchStrategy[Any]] = {
     "decision": st.sampled_from(DECISIONS),
     "check": st.sampled_from(CHECKS),
     "action": st.sampled_from(OPERATOR_ACTIONS),
+    "verdict": st.sampled_from(GOAL_VERDICTS),
+    "decided_by": st.sampled_from(DECIDED_BY),
 }
 
 

@@ -143,13 +143,23 @@ def test_monitoring_is_reproducible_from_the_seed() -> None:
 
 
 def _dispatches(s: RunSummary) -> dict[int, Dispatch]:
+    """Each subtask's first dispatch (a recovery that re-uses a subtask keeps its id)."""
     assert s.log is not None
-    return {m.subtask_id: m for m in read_events(s.log) if isinstance(m, Dispatch)}
+    out: dict[int, Dispatch] = {}
+    for m in read_events(s.log):
+        if isinstance(m, Dispatch):
+            out.setdefault(m.subtask_id, m)
+    return out
 
 
 def _completions(s: RunSummary) -> dict[int, float]:
+    """When each subtask first completed (a recovery that re-uses a subtask keeps its id)."""
     assert s.log is not None
-    return {m.subtask_id: m.time_s for m in read_events(s.log) if isinstance(m, SubtaskCompleted)}
+    out: dict[int, float] = {}
+    for m in read_events(s.log):
+        if isinstance(m, SubtaskCompleted):
+            out.setdefault(m.subtask_id, m.time_s)
+    return out
 
 
 def test_a_drop_is_detected_at_the_first_sample_in_its_subtask(tmp_path: Path) -> None:

@@ -90,7 +90,12 @@ def test_the_event_log_replays_to_the_final_world_model(tmp_path: Path) -> None:
 
 
 def test_the_humans_override_is_executed(tmp_path: Path) -> None:
+    asked: list[ApprovalRequested] = []
+
     def approver(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:
+        asked.append(request)
+        if len(asked) > 1:  # the revised plan is asked again (3.3): approved as it stands
+            return True, ()
         first = request.assignments[0]
         other = "robot" if first.resource == "human" else "human"
         return True, (Override(subtask_id=first.subtask_id, resource=other),)
@@ -99,6 +104,7 @@ def test_the_humans_override_is_executed(tmp_path: Path) -> None:
     s = cranfield_run(tmp_path / "b", approver=approver)
     assert s.completed
     assert s.bars[0].resource != baseline.bars[0].resource
+    assert len(asked) == 2 and asked[1].note.startswith("revised with")
 
 
 def test_a_rejected_allocation_aborts_the_job(tmp_path: Path) -> None:

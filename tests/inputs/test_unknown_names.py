@@ -79,8 +79,10 @@ def test_an_unknown_name_in_a_shared_file_is_a_placed_warning(
     warnings = [line for line in out.splitlines() if line.startswith(str(job / file))]
     assert len(warnings) == 1, out
     assert warnings[0].endswith(message)
-    assert "2 warnings" in out  # the rules' own lint warning, and this one
-    if name != "recovery-fix":  # a fix of an unknown action does not parse: bad input
+    if name == "recovery-fix":  # a fix of an unknown action does not parse: bad input,
+        assert code == 2  # after the warnings (check reads every file the job names)
+    else:
+        assert "2 warnings" in out  # the rules' own lint warning, and this one
         assert code == 0
 
 

@@ -48,6 +48,7 @@ def test_check_summarises_coverage_per_condition_type() -> None:
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[1].endswith("; 1 warning")  # the lint comes first, unchanged
+    assert lines[2].startswith("also read: ")  # every file the job names
     assert lines[-1] == TOTAL_LINE
     rows = table(proc.stdout, "condition")
     assert list(rows) == [
@@ -98,8 +99,9 @@ def test_check_without_a_plan_still_lints_and_says_why_no_coverage(tmp_path: Pat
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
-    assert lines[1].endswith("goal Grasped(Lever); 1 warning")
-    assert lines[2].startswith(
+    assert "goal Grasped(Lever) cannot be reached from the state" in lines[1]  # relaxed
+    assert lines[2].endswith("goal Grasped(Lever); 1 warning")
+    assert lines[4].startswith(
         "monitoring coverage not computed: no plan for Grasped(Lever) (goalstack): step 1:"
     )
 
@@ -107,7 +109,8 @@ def test_check_without_a_plan_still_lints_and_says_why_no_coverage(tmp_path: Pat
 def test_check_coverage_none_is_the_lint_alone(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", CRANFIELD, "--coverage", "none"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 2 and lines[1].endswith("; 1 warning")
+    assert len(lines) == 3 and lines[1].endswith("; 1 warning")
+    assert lines[2].startswith("also read: ")
 
 
 def test_check_rejects_a_malformed_sensors_file_with_its_place(tmp_path: Path) -> None:

@@ -187,7 +187,7 @@ def test_check_warns_about_single_use_variables_and_uninstantiable_effects(
     assert "the ADD LIST condition Near(-) can never be instantiated" in out
     assert f"{rules}:4:1: warning: Noop: the ADD_LIST is empty" in out
     *lint, coverage = out.splitlines()
-    assert lint[-1].endswith("; 6 warnings")
+    assert lint[-1].endswith("; 6 warnings")  # nothing else to read: no "also read" line
     assert coverage == "no sensor model: nothing is monitored"
 
 

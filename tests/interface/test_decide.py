@@ -16,7 +16,7 @@ import pytest
 from rich.console import Console
 
 from symbiont.allocation.resources import read_resources
-from symbiont.bus.messages import AUTOMATED_MONITOR, DECISIONS, HumanDecisionRequested
+from symbiont.bus.messages import AUTOMATED_MONITOR, HumanDecisionRequested
 from symbiont.execution.run import Monitoring, run_job
 from symbiont.execution.scenario import read_scenario
 from symbiont.interface.decide import TerminalHuman
@@ -45,7 +45,7 @@ def ask(typed: str, request: HumanDecisionRequested = REQUEST) -> tuple[str, str
     return human(request), out.getvalue()
 
 
-@pytest.mark.parametrize("answer", DECISIONS)
+@pytest.mark.parametrize("answer", ("ignore", "reallocate", "replan"))
 def test_returns_the_answer_typed(answer: str) -> None:
     decision, shown = ask(f"{answer}\n")
     assert decision == answer
@@ -126,7 +126,7 @@ def test_run_decide_ask_reads_the_answers_from_standard_input(tmp_path: Path) ->
         typed="replan\n",
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert "What now? [ignore/reallocate/replan] (replan):" in proc.stdout
+    assert "What now? [replan/ignore] (replan):" in proc.stdout  # only choices that can act
     assert "Cranfield Benchmark assembly: completed" in proc.stdout
     assert "human: replan; fix: dropped(Lever)" in " ".join(proc.stdout.split())
 
@@ -138,7 +138,7 @@ def test_run_with_approve_keeps_the_scenarios_answers(tmp_path: Path) -> None:
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert "What now?" not in proc.stdout
-    assert "human: replan" in " ".join(proc.stdout.split())
+    assert "script: replan" in " ".join(proc.stdout.split())  # the scenario's, not a human's
 
 
 ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")

@@ -38,7 +38,19 @@ def test_importing_the_cli_imports_no_subsystem() -> None:
         ["plan", "examples/cranfield"],
         ["plan", "examples/cranfield", "--emt", "--format", "json"],
         ["validate", "examples/cranfield", "tests/fixtures/cranfield/expected-plan-assembled.txt"],
-        ["check", "examples/cranfield", "--coverage", "none"],
+        # check reads every file a job names (resources, sensors, ...): given the planning
+        # inputs alone, it loads only what planning needs
+        [
+            "check",
+            "--rules",
+            "examples/cranfield/rules.txt",
+            "--state",
+            "examples/cranfield/initial-disassembled.txt",
+            "--goal",
+            "Assembled(Benchmark)",
+            "--coverage",
+            "none",
+        ],
     ],
 )
 def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) -> None:

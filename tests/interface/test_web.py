@@ -118,6 +118,10 @@ def test_drop_lever_driven_entirely_from_the_page(
     expect(page.locator("tr.overridden")).to_contain_text("overridden")
     page.screenshot(path=tmp_path / "approval.png")
     page.get_by_test_id("approve").click()
+    # the override is applied and the plan it gives asked again (3.3: approval with content)
+    expect(page.locator("#approval-note")).to_contain_text("subtasks")
+    expect(page.get_by_test_id("approve")).to_be_visible()
+    page.get_by_test_id("approve").click()
 
     replan = page.get_by_test_id("decision-replan")
     expect(replan).to_be_visible()
@@ -143,6 +147,7 @@ def test_drop_lever_driven_entirely_from_the_page(
     actions = [m for m in events if isinstance(m, OperatorAction)]
     assert [(a.action, a.detail) for a in actions] == [
         ("approve", f"2={other}"),
+        ("approve", ""),  # the plan the override gives, approved as it stands
         ("decide", "replan"),
         ("approve", ""),
     ]

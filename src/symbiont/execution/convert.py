@@ -17,6 +17,7 @@ from symbiont.bus.messages import (
     SubtaskData,
     TaskTreeData,
 )
+from symbiont.execution.numbering import Numbering
 from symbiont.language.lexer import Source
 from symbiont.language.parser import parse_goal, parse_state
 from symbiont.language.terms import Condition, Operator
@@ -50,11 +51,18 @@ def spans_data(emt: ExecutionMonitoringTable) -> tuple[ContinuingSpan, ...]:
     )
 
 
-def tree_data(tree: TaskTree) -> TaskTreeData:
+def tree_data(tree: TaskTree, numbering: Numbering | None = None) -> TaskTreeData:
+    """The task tree as messages carry it; with ``numbering``, each subtask's revision."""
     return TaskTreeData(
         job=tree.job,
         subtasks=tuple(
-            SubtaskData(id=s.id, name=s.name, elements=strings(e.name for e in s.elements))
+            SubtaskData(
+                id=s.id,
+                name=s.name,
+                elements=strings(e.name for e in s.elements),
+                revision_of=numbering.revision_of.get(s.id) if numbering else None,
+                label=numbering.label(s.id) if numbering and s.id in numbering.revision_of else "",
+            )
             for s in tree.subtasks
         ),
     )
@@ -90,7 +98,11 @@ def patterns_from(texts: Iterable[str], where: str) -> tuple[Condition, ...]:
     return tuple(parse_goal(Source(where, t)) for t in texts)
 
 
-def assignments_data(allocation: Allocation) -> tuple[Assignment, ...]:
+def assignments_data(
+    allocation: Allocation, tree: TaskTreeData | None = None
+) -> tuple[Assignment, ...]:
+    """The allocation as messages carry it; with ``tree``, each subtask's name and label."""
+    shown = {s.id: s for s in tree.subtasks} if tree is not None else {}
     return tuple(
         Assignment(
             subtask_id=a.subtask_id,
@@ -100,6 +112,8 @@ def assignments_data(allocation: Allocation) -> tuple[Assignment, ...]:
             alternative_s=a.alternative_s,
             reason=a.reason,
             learning=a.learning,
+            name=shown[a.subtask_id].name if a.subtask_id in shown else "",
+            label=shown[a.subtask_id].label if a.subtask_id in shown else "",
         )
         for a in allocation.assignments
     )

@@ -15,7 +15,9 @@ Program flow::
           success: apply its EMT ADD/DELETE lists to the world model (3.2.3),
                    publish WorldModelUpdated
           failure: publish JobAborted
-      the goal holds in the world model: publish JobCompleted(makespan), else JobAborted
+      the plan ran out: with a Monitor, request GoalCheckRequested -> GoalChecked (it may
+        revise the plan: carry on; or abort); without, the goal must hold in the world model
+      the goal holds: publish JobCompleted(makespan), else JobAborted
 
 The Automated Monitor (issue 5) takes over the world-model updates and the checks; until then
 the executive keeps the world model from each subtask's EMT row.
@@ -40,9 +42,12 @@ from symbiont.bus.messages import (
     Assignment,
     Dispatch,
     EmtRowData,
+    GoalChecked,
+    GoalCheckRequested,
     JobAborted,
     JobCompleted,
     ModuleStatus,
+    Override,
     PlanReady,
     PlanRequested,
     PlanRevised,
@@ -59,6 +64,9 @@ from symbiont.planning.steps import apply_lists
 from symbiont.planning.unify import Unifier
 from symbiont.planning.world import WorldModel, satisfy
 
+MAX_APPROVAL_ROUNDS = 50
+"""How many times the human may revise the allocation before approving it as it stands."""
+
 
 @dataclass(frozen=True, slots=True)
 class ExecutiveOptions:
@@ -68,6 +76,8 @@ class ExecutiveOptions:
     monitored: bool = False
     """With an Automated Monitor the executive waits for its WorldModelUpdated after each
     subtask, and follows its SubtaskInterrupted and PlanRevised (3.2.1, 3.3)."""
+    resources: tuple[str, ...] = ()
+    """The resources' names, which an override may give."""
 
 
 class Executive:
@@ -98,6 +108,9 @@ class Executive:
         """Modules of the cell that went away: nothing is dispatched until they are back."""
         self.held: Callable[[], None] | None = None
         self.in_flight: Dispatch | None = None
+        self.attempts: dict[int, int] = {}
+        """Dispatches of each subtask so far: a subtask that a recovery re-uses is tried again
+        under its own id (``symbiont.execution.numbering``)."""
         bus.subscribe(SubtaskCompleted, self.completed)
         bus.subscribe(SubtaskFailed, self.gave_up)
         if options.monitored:
@@ -140,22 +153,48 @@ class Executive:
             )
         )
         assert isinstance(proposal, AllocationProposed)
-        answer = self.bus.request(
-            ApprovalRequested(
-                time_s=now,
-                sender=EXECUTIVE,
-                assignments=proposal.assignments,
-                expected_makespan_s=proposal.expected_makespan_s,
+        # 3.3: "once human approval is obtained"; overrides are shown revised and asked again
+        overrides: dict[int, Override] = {}
+        note = ""
+        for _ in range(MAX_APPROVAL_ROUNDS + 1):
+            if _ == MAX_APPROVAL_ROUNDS:  # an answer that changes the plan each time: no end
+                self.abort(
+                    f"the allocation was not approved as it stands after"
+                    f" {MAX_APPROVAL_ROUNDS} revisions"
+                )
+                return
+            answer = self.bus.request(
+                ApprovalRequested(
+                    time_s=now,
+                    sender=EXECUTIVE,
+                    assignments=proposal.assignments,
+                    expected_makespan_s=proposal.expected_makespan_s,
+                    resources=self.options.resources,
+                    note=note,
+                )
             )
-        )
-        if not isinstance(answer, AllocationApproved):
-            self.abort(f"the allocation was not approved: {getattr(answer, 'reason', '')}")
-            return
-        if answer.overrides:
+            if not isinstance(answer, AllocationApproved):
+                self.abort(f"the allocation was not approved ({getattr(answer, 'reason', '')})")
+                return
+            fresh = [o for o in answer.overrides if overrides.get(o.subtask_id) != o]
+            if not fresh:  # approved as it stands (overrides already applied are no change)
+                break
+            overrides.update({o.subtask_id: o for o in fresh})
             proposal = self.bus.request(
-                AllocationOverridden(time_s=now, sender=EXECUTIVE, overrides=answer.overrides)
+                AllocationOverridden(
+                    time_s=now, sender=EXECUTIVE, overrides=tuple(overrides.values())
+                )
             )
             assert isinstance(proposal, AllocationProposed)
+            changed = ", ".join(f"{o.subtask_id}={o.resource}" for o in fresh)
+            note = (
+                f"not applied ({changed}): {proposal.refused}"
+                if proposal.refused
+                else f"revised with {changed}"
+            )
+            if proposal.refused:
+                for o in fresh:
+                    overrides.pop(o.subtask_id, None)
         self.assignments = {a.subtask_id: a for a in proposal.assignments}
         self.bus.publish(
             WorldModelUpdated(
@@ -180,9 +219,7 @@ class Executive:
         self.holder = assignment.resource
 
         def send() -> None:
-            if self.missing:  # dispatching stops while a module is gone
-                self.held = send
-                return
+            self.attempts[subtask.id] = self.attempts.get(subtask.id, 0) + 1
             self.in_flight = Dispatch(
                 time_s=self._now(),
                 sender=EXECUTIVE,
@@ -190,7 +227,8 @@ class Executive:
                 elements=subtask.elements,
                 resource=assignment.resource,
                 expected_s=assignment.expected_s,
-                attempt=self.attempt,
+                attempt=self.attempts[subtask.id],
+                label=subtask.label,
             )
             self.bus.publish(self.in_flight)
 
@@ -282,7 +320,6 @@ class Executive:
         if message.subtask_id != self.subtasks[self.index].id:
             return  # a correction from the readings (3.2.3), not the end of a subtask
         self.index += 1
-        self.attempt = 1
         self.dispatch_next()
 
     def interrupted(self, message: SubtaskInterrupted) -> None:
@@ -292,12 +329,6 @@ class Executive:
         """Carry on with the Monitor's remainder of the job (3.3)."""
         if self.finished:
             return
-        restart = (
-            bool(message.task_tree.subtasks)
-            and self.index < len(self.subtasks)
-            and (message.task_tree.subtasks[0].id == self.subtasks[self.index].id)
-        )
-        self.attempt = self.attempt + 1 if restart else 1
         self.subtasks = message.task_tree.subtasks
         self.emt = message.emt
         self.assignments.update({a.subtask_id: a for a in message.assignments})
@@ -306,9 +337,19 @@ class Executive:
         self.dispatch_next()
 
     def finish(self) -> None:
+        """The plan has run out: with a Monitor, it checks the goal (and may revise the plan
+        or abort the job); without one, the world model must hold the goal."""
         goal = self.job.problem.goal
-        if satisfy(self.world, goal, Unifier(self.job.problem.types), {}) is None:
-            self.abort(f"every subtask was done but the goal {goal} does not hold")
+        if self.options.monitored:
+            reply = self.bus.request(
+                GoalCheckRequested(time_s=self._now(), sender=EXECUTIVE, job=self.job.name)
+            )
+            verdict = reply.verdict if isinstance(reply, GoalChecked) else "aborted"
+            if verdict != "holds":
+                self.finished = verdict == "aborted"  # else a PlanRevised follows
+                return
+        elif satisfy(self.world, goal, Unifier(self.job.problem.types), {}) is None:
+            self.abort(f"the plan ran out with the goal {goal} false in the world model")
             return
         self.finished = True
         self.bus.publish(

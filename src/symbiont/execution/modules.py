@@ -32,6 +32,7 @@ from symbiont.bus.messages import (
     PlanRequested,
     ReallocateRequested,
     Reply,
+    TaskTreeData,
 )
 from symbiont.errors import AllocationError, SymbiontError
 from symbiont.execution.convert import (
@@ -123,6 +124,7 @@ class AllocatorModule:
         self.explorer = explorer
         self._exploring = False
         self.tree: TaskTree | None = None
+        self.tree_data: TaskTreeData | None = None
         self.allocation: Allocation | None = None
         self.holder: str | None = None
         bus.respond(AllocationRequested, self.allocate)
@@ -134,19 +136,21 @@ class AllocatorModule:
         r = self._resources
         return r if isinstance(r, Resources) else r()
 
-    def _proposed(self, cid: str, allocation: Allocation) -> AllocationProposed:
+    def _proposed(self, cid: str, allocation: Allocation, refused: str = "") -> AllocationProposed:
         self.allocation = allocation
         return AllocationProposed(
             time_s=self.clock.now(),
             sender=DYNAMIC_TASK_ALLOCATOR,
             correlation_id=cid,
-            assignments=assignments_data(allocation),
+            assignments=assignments_data(allocation, self.tree_data),
             expected_makespan_s=allocation.expected_makespan_s,
             policy=allocation.policy,
+            refused=refused,
         )
 
     def allocate(self, request: AllocationRequested) -> Reply:
         first = self.tree is None
+        self.tree_data = request.task_tree
         self.tree = tree_from_data(request.task_tree)
         policy = request.policy or self.policy
         self._exploring = first and self.explorer is not None
@@ -160,10 +164,13 @@ class AllocatorModule:
         if self.tree is None or self.allocation is None:
             raise SymbiontError("AllocationOverridden before any AllocationRequested")
         overrides = {o.subtask_id: o.resource for o in request.overrides}
-        if self._exploring and self.explorer is not None:
-            allocation = self.explorer(self.tree, self.allocation.policy, overrides)
-        else:
-            allocation = allocate(self.tree, self.resources, self.allocation.policy, overrides)
+        try:
+            if self._exploring and self.explorer is not None:
+                allocation = self.explorer(self.tree, self.allocation.policy, overrides)
+            else:
+                allocation = allocate(self.tree, self.resources, self.allocation.policy, overrides)
+        except AllocationError as e:  # the allocation stands; the human is told why
+            return self._proposed(request.correlation_id, self.allocation, str(e))
         return self._proposed(request.correlation_id, allocation)
 
     def reallocate(self, request: ReallocateRequested) -> Reply:
@@ -191,6 +198,11 @@ Decider = Callable[[HumanDecisionRequested], str]
 """The human's answer to a suspected problem: ignore, reallocate or replan (3.2.1)."""
 
 
+class NoAnswer(Exception):  # noqa: N818 -- the event, not an error of the program
+    """A decider can get no answer (piped answers ran out): the job is aborted, with this
+    as the reason."""
+
+
 class HumanInterface:
     """The Presenter/Interpreter: the human's side of the conversation.
 
@@ -201,20 +213,49 @@ class HumanInterface:
     """
 
     def __init__(
-        self, bus: Bus, clock: Clock, approver: Approver, decider: Decider | None = None
+        self,
+        bus: Bus,
+        clock: Clock,
+        approver: Approver,
+        decider: Decider | None = None,
+        decided_by: str = "human",
     ) -> None:
         self.bus, self.clock, self.approver = bus, clock, approver
         self.decider = decider or (lambda request: "replan")
+        self.decided_by = decided_by
         bus.respond(ApprovalRequested, self.approve)
         bus.respond(HumanDecisionRequested, self.decide)
 
     def decide(self, request: HumanDecisionRequested) -> Reply:
-        decision = self.decider(request)  # then the time: the answer is sent when given
+        """The decider's answer; the only option, if there is one only (the system's); abort
+        when the decider has no more answers (``NoAnswer``)."""
+        now, cid = self.clock.now(), request.correlation_id
+        if len(request.options) == 1:
+            return HumanDecision(
+                time_s=now,
+                sender=HUMAN_INTERFACE,
+                correlation_id=cid,
+                decision=request.options[0],
+                decided_by="system",
+                reason="the only choice that can act",
+            )
+        try:
+            decision = self.decider(request)  # then the time: the answer is sent when given
+        except NoAnswer as e:
+            return HumanDecision(
+                time_s=self.clock.now(),
+                sender=HUMAN_INTERFACE,
+                correlation_id=cid,
+                decision="abort",
+                decided_by=self.decided_by,
+                reason=str(e),
+            )
         return HumanDecision(
             time_s=self.clock.now(),
             sender=HUMAN_INTERFACE,
-            correlation_id=request.correlation_id,
+            correlation_id=cid,
             decision=decision,
+            decided_by=self.decided_by,
         )
 
     def approve(self, request: ApprovalRequested) -> Reply:
@@ -222,7 +263,7 @@ class HumanInterface:
         now, cid = self.clock.now(), request.correlation_id
         if not ok:
             return AllocationRejected(
-                time_s=now, sender=HUMAN_INTERFACE, correlation_id=cid, reason="not approved"
+                time_s=now, sender=HUMAN_INTERFACE, correlation_id=cid, reason="the human said no"
             )
         return AllocationApproved(
             time_s=now, sender=HUMAN_INTERFACE, correlation_id=cid, overrides=overrides

@@ -49,9 +49,12 @@ from symbiont.bus.messages import (
     AllocationRequested,
     ApprovalRequested,
     Assignment,
+    Choice,
     Discrepancy,
     Dispatch,
     ExpectedReading,
+    GoalChecked,
+    GoalCheckRequested,
     HumanDecision,
     HumanDecisionRequested,
     JobAborted,
@@ -61,6 +64,7 @@ from symbiont.bus.messages import (
     PlanRevised,
     Reading,
     ReallocateRequested,
+    SensorCheck,
     SensorReading,
     SubtaskCompleted,
     SubtaskFailed,
@@ -69,6 +73,13 @@ from symbiont.bus.messages import (
 )
 from symbiont.execution.cell import Scheduler
 from symbiont.execution.convert import emt_data, spans_data, tree_data
+from symbiont.execution.numbering import Numbering
+from symbiont.execution.questions import (
+    ignore_choice,
+    reallocate_choice,
+    replan_choice,
+    sensor_checks,
+)
 from symbiont.job import Job
 from symbiont.language.terms import Condition
 from symbiont.monitoring.diagnosis import SensorFault, diagnose
@@ -76,10 +87,11 @@ from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.planning.emt import build_emt
 from symbiont.planning.steps import PlanStep, apply_lists, deleted_by
 from symbiont.planning.task_tree import Subtask, TaskTree, build_task_tree
+from symbiont.planning.unify import Unifier
 from symbiont.planning.validate import validate_plan
-from symbiont.planning.world import WorldModel
+from symbiont.planning.world import WorldModel, satisfy
 from symbiont.recovery.fixes import ConditionCheck, PlanFixes
-from symbiont.recovery.repair import recover
+from symbiont.recovery.repair import Recovery, recover
 
 
 class Sensors(Protocol):
@@ -100,6 +112,18 @@ class Incident:
     recovery: str = ""
     latency_s: float = 0.0
     detail: str = ""
+    decided_by: str = ""
+    """``human``, ``script`` or ``system`` (the only choice that could act)."""
+    readings: tuple[SensorCheck, ...] = ()
+    """Each sensor's expected and actual reading when it was found."""
+
+
+_CHECK_WORDS = {
+    "precondition": "the precondition",
+    "continuing": "the continuing condition",
+    "add": "the ADD LIST condition",
+    "goal": "the goal",
+}
 
 
 @dataclass(slots=True)
@@ -142,18 +166,26 @@ class AutomatedMonitor:
         fixes: PlanFixes,
         options: MonitorOptions,
         learn: Callable[[Observation, Message], None] | None = None,
+        who_else: Callable[[tuple[str, ...], str], tuple[str, ...]] | None = None,
+        inspect: Callable[[Condition], bool | None] | None = None,
     ) -> None:
+        """``who_else(elements, resource)``: the other resources that can do a subtask (for a
+        reallocation that can act); ``inspect(goal)``: whether the goal holds in the cell at
+        the end of the plan (``None``: the cell cannot be inspected)."""
         self.bus, self.clock, self.scheduler = bus, clock, scheduler
         self.job, self.model, self.sensors, self.fixes = job, model, sensors, fixes
         self.options = options
         self.learn = learn
+        self.who_else, self.inspect = who_else, inspect
         self.world = WorldModel(job.problem.state)
         self.subtasks: list[Subtask] = []
         self.steps: list[PlanStep] = []
         self.first_step: dict[int, int] = {}
         self.running: _Running | None = None
         self.incidents: list[Incident] = []
-        self.next_id = 1
+        self.numbering = Numbering()
+        self._previewed: tuple[object, Recovery] | None = None
+        """The last question's replan, by what it was computed from (reused if chosen)."""
         self.continuing_of: dict[int, list[Condition]] = {}
         self.candidates: tuple[Condition, ...] = ()
         """The conditions of the plan, whose instances may explain a frame (diagnosis)."""
@@ -169,6 +201,7 @@ class AutomatedMonitor:
         bus.subscribe(Dispatch, self.dispatched)
         bus.subscribe(SubtaskCompleted, self.completed)
         bus.subscribe(SubtaskFailed, self.failed)
+        bus.respond(GoalCheckRequested, self.goal_check)
 
     # -- the plan -----------------------------------------------------------------------------
 
@@ -178,6 +211,7 @@ class AutomatedMonitor:
         tree = build_task_tree(self.job.name, steps, self.job.groupings)
         if self.run_bound is None:
             self.run_bound = 3 + len(tree.subtasks) // 10
+        self.numbering.start(tree)
         self._adopt(tree, steps)
 
     def _adopt(self, tree: TaskTree, steps: Sequence[PlanStep]) -> None:
@@ -188,7 +222,6 @@ class AutomatedMonitor:
         for s in self.subtasks:
             self.first_step[s.id] = i
             i += len(s.elements)
-        self.next_id = max((s.id for s in self.subtasks), default=0) + 1
         emt = build_emt(self.steps)
         self.candidates = tuple(
             dict.fromkeys(c for st in self.steps for c in (*st.preconditions, *st.add_list))
@@ -345,7 +378,7 @@ class AutomatedMonitor:
                 suspects=fault.sensors if fault else (),
             )
         )
-        problem = f"{check} condition {condition} does not hold"
+        problem = f"{_CHECK_WORDS.get(check, check)} {condition} does not hold"
         if in_model:
             problem += " in the world model (an earlier step did not take effect)"
         if fault is None:
@@ -354,6 +387,7 @@ class AutomatedMonitor:
             names = ", ".join(fault.sensors)
             incident = Incident(now, run.subtask.id, "sensor", str(condition), detail=str(fault))
             problem += f", but {fault}: {names} set aside as faulty"
+        incident.readings = sensor_checks(self.model, condition, readings)
         self.incidents.append(incident)
         # a sensor fault is no event of the world: a replan is from the model, no plan fix
         return self._ask(
@@ -378,36 +412,88 @@ class AutomatedMonitor:
             run, incident, f"{elapsed:.1f} s elapsed, {run.dispatch.expected_s:.1f} s expected", ""
         )
 
+    def _choices(
+        self, run: _Running | None, check: str, condition: str, after: bool
+    ) -> tuple[Choice, ...]:
+        """The answers that can act on this problem, each with what it will do."""
+        choices = []
+        if check != "goal" or condition:
+            replan = replan_choice(self._recovery(run, check, condition, after, preview=True))
+            if replan is not None:
+                choices.append(replan)
+        if run is not None and self.who_else is not None:
+            elements = tuple(str(s.name) for s in run.steps)
+            move = reallocate_choice(check, self.who_else(elements, run.dispatch.resource))
+            if move is not None:
+                choices.append(move)
+        choices.append(ignore_choice(check))
+        return tuple(choices)
+
     def _ask(
-        self, run: _Running, incident: Incident, problem: str, condition: str, after: bool = False
+        self,
+        run: _Running | None,
+        incident: Incident,
+        problem: str,
+        condition: str,
+        after: bool = False,
     ) -> str:
-        """Ask the human about ``problem``; ``after``: found after the subtask ended."""
+        """Ask the human about ``problem``; ``after``: found after the subtask ended; ``run``
+        ``None``: at the end of the plan (the goal check)."""
+        choices = self._choices(run, incident.check, condition, after)
+        subtask = run.subtask if run is not None else (self.subtasks[-1] if self.subtasks else None)
+        sid = subtask.id if subtask is not None else 0
+        elapsed = self.clock.now() - run.start_s if run is not None else 0.0
         reply = self.bus.request(
             HumanDecisionRequested(
                 time_s=self.clock.now(),
                 sender=AUTOMATED_MONITOR,
-                subtask_id=run.subtask.id,
-                resource=run.dispatch.resource,
+                subtask_id=sid,
+                resource=run.dispatch.resource if run is not None else "",
                 problem=problem,
                 condition=condition,
+                options=tuple(c.decision for c in choices),
+                label=self.numbering.label(sid),
+                name=subtask.name if subtask is not None else "",
+                check=incident.check,
+                readings=incident.readings,
+                elapsed_s=elapsed,
+                expected_s=run.dispatch.expected_s if run is not None else 0.0,
+                choices=choices,
             )
         )
         decision = reply.decision if isinstance(reply, HumanDecision) else "ignore"
-        incident.decision = decision
+        by = reply.decided_by if isinstance(reply, HumanDecision) else "system"
+        if decision not in (*(c.decision for c in choices), "abort"):
+            decision = choices[0].decision  # a scripted answer that cannot act: the first that can
+        incident.decision, incident.decided_by = decision, by
+        if decision == "abort":
+            why = reply.reason if isinstance(reply, HumanDecision) and reply.reason else "no reason"
+            incident.recovery = "aborted"
+            self._abort(f"stopped by the {by}: {why}", run)
+            return decision
         if decision == "ignore":
+            if run is None:  # the end of the plan: nothing more will happen
+                incident.recovery = "aborted"
+                self._abort(
+                    f"goal not reached, accepted by the {by}"
+                    if by != "system"
+                    else f"goal not reached: {problem}; no recovery can act",
+                    run,
+                )
             return decision
         started = time.perf_counter()
-        run.stopped = True
-        interrupted = SubtaskInterrupted(
-            time_s=self.clock.now(),
-            sender=AUTOMATED_MONITOR,
-            subtask_id=run.subtask.id,
-            resource=run.dispatch.resource,
-            reason=f"{decision}: {problem}",
-        )
-        self.bus.publish(interrupted)
-        if incident.check == "time" and self.learn is not None:
-            self.learn(cut_short(run.dispatch, self.clock.now() - run.start_s), interrupted)
+        if run is not None:
+            run.stopped = True
+            interrupted = SubtaskInterrupted(
+                time_s=self.clock.now(),
+                sender=AUTOMATED_MONITOR,
+                subtask_id=run.subtask.id,
+                resource=run.dispatch.resource,
+                reason=f"{decision}: {problem}",
+            )
+            self.bus.publish(interrupted)
+            if incident.check == "time" and self.learn is not None:
+                self.learn(cut_short(run.dispatch, self.clock.now() - run.start_s), interrupted)
         self.in_a_row += 1
         self.recoveries += 1
         bound = self.run_bound if self.run_bound is not None else 3
@@ -420,20 +506,26 @@ class AutomatedMonitor:
                 )
             else:
                 why = f"gave up after {bound} recoveries in this run (3 + 1 per 10 subtasks)"
-            self.bus.publish(
-                JobAborted(
-                    time_s=self.clock.now(),
-                    sender=AUTOMATED_MONITOR,
-                    job=self.job.name,
-                    reason=f"{why}; the last problem: {problem}",
-                )
+            self._abort(
+                f"{why}; the last problem: {problem}",
+                run,
             )
             return decision
-        if decision == "reallocate":
+        if decision == "reallocate" and run is not None:
             self._reallocate(run, incident, started, reply)
         else:
             self._replan(run, incident, started, condition, after)
         return decision
+
+    def _abort(self, reason: str, run: _Running | None) -> None:
+        if run is not None:
+            run.stopped = True
+        self.running = None
+        self.bus.publish(
+            JobAborted(
+                time_s=self.clock.now(), sender=AUTOMATED_MONITOR, job=self.job.name, reason=reason
+            )
+        )
 
     def _reallocate(self, run: _Running, incident: Incident, started: float, reply: object) -> None:
         to = getattr(reply, "to_resource", "")
@@ -460,52 +552,70 @@ class AutomatedMonitor:
         incident.latency_s = time.perf_counter() - started
         self._revise("reallocate", tree, steps, proposal, incident)
 
-    def _replan(
-        self, run: _Running, incident: Incident, started: float, condition: str, after: bool
-    ) -> None:
-        self._correct_world()
-        first = self.first_step[run.subtask.id]
-        interrupted = first + len(run.steps) if after else first
-        if after:  # the subtask was done; its other effects happened
-            probe = WorldModel(self.world)
-            for s in self._took_effect(run.steps, probe):
-                apply_lists(
-                    s.delete_list, [a for a in s.add_list if self._confirmed(a)], self.world
-                )
-            self._correct_world()
+    def _recovery(
+        self, run: _Running | None, check: str, condition: str, after: bool, preview: bool
+    ) -> Recovery | None:
+        """The recovery a replan makes (3.3) from the world model corrected by the readings;
+        ``preview``: on a copy, to say what it would do (nothing is changed or sent)."""
+        world = WorldModel(self.world) if preview else self.world
+        quiet = world if preview else None  # the real world model's corrections are sent
+        self._correct_world(quiet)
+        if run is None:
+            interrupted = len(self.steps)
+        else:
+            first = self.first_step[run.subtask.id]
+            interrupted = first + len(run.steps) if after else first
+            if after:  # the subtask was done; its other effects happened
+                probe = WorldModel(world)
+                for s in self._took_effect(run.steps, probe):
+                    apply_lists(s.delete_list, [a for a in s.add_list if self._confirmed(a)], world)
+                self._correct_world(quiet)
+        key = (run.subtask.id if run else 0, interrupted, check, condition, frozenset(world))
+        if self._previewed is not None and self._previewed[0] == key:
+            return self._previewed[1]  # what the question said a replan would do, it does
         violated = _action(condition) if condition else None
-        problem = replace(self.job.problem, state=tuple(self.world))
-        check = {
+        problem = replace(self.job.problem, state=tuple(world))
+        kind = {
             "precondition": ConditionCheck.PRECONDITION,
             "continuing": ConditionCheck.CONTINUING,
             "add": ConditionCheck.ADD_LIST,
-        }.get(incident.check)
+        }.get(check)
         result = recover(
             problem,
-            tuple(self.world),
+            tuple(world),
             self.steps,
             interrupted,
-            violated if check is not None else None,
+            violated if kind is not None else None,
             self.fixes,
             planner=self.options.planner,
-            check=check,
+            check=kind,
         )
+        self._previewed = (key, result) if preview else None
+        return result
+
+    def _replan(
+        self,
+        run: _Running | None,
+        incident: Incident,
+        started: float,
+        condition: str,
+        after: bool,
+    ) -> None:
+        result = self._recovery(run, incident.check, condition, after, preview=False)
+        assert result is not None
         incident.latency_s = time.perf_counter() - started
         kind = result.kind.name.lower()
         incident.recovery = f"{kind}: {result.reason}" if result.reason else kind
         if kind == "failed":
-            self.bus.publish(
-                JobAborted(
-                    time_s=self.clock.now(),
-                    sender=AUTOMATED_MONITOR,
-                    job=self.job.name,
-                    reason=f"no recovery from {condition or 'the overrun'}: {result.reason}",
-                )
-            )
+            self._abort(f"no recovery from {condition or 'the overrun'}: {result.reason}", run)
             return
         steps = list(result.actions)
         tree = build_task_tree(self.job.name, steps, self.job.groupings)
-        tree = _renumber(tree, self.next_id)
+        start = self.subtasks.index(run.subtask) if run is not None else len(self.subtasks)
+        last = self.subtasks[-1].id if self.subtasks else 0
+        tree = self.numbering.revise(
+            self.subtasks[start:], tree, run.subtask.id if run is not None else last
+        )
         fixed, at = len(result.inserted), 0
         for sub in tree.subtasks:
             if at + len(sub.elements) <= fixed:
@@ -513,7 +623,9 @@ class AutomatedMonitor:
             at += len(sub.elements)
         proposal = self.bus.request(
             AllocationRequested(
-                time_s=self.clock.now(), sender=AUTOMATED_MONITOR, task_tree=tree_data(tree)
+                time_s=self.clock.now(),
+                sender=AUTOMATED_MONITOR,
+                task_tree=tree_data(tree, self.numbering),
             )
         )
         assert isinstance(proposal, AllocationProposed)
@@ -532,14 +644,7 @@ class AutomatedMonitor:
                 )
             )
         if not isinstance(answer, AllocationApproved):
-            self.bus.publish(
-                JobAborted(
-                    time_s=self.clock.now(),
-                    sender=AUTOMATED_MONITOR,
-                    job=self.job.name,
-                    reason="the human did not approve the revised plan",
-                )
-            )
+            self._abort("the human did not approve the revised plan", run)
             return
         assert isinstance(proposal, AllocationProposed)
         self._revise(kind, tree, steps, proposal, incident)
@@ -563,12 +668,56 @@ class AutomatedMonitor:
                 kind=kind,
                 plan=tuple(str(s.name) for s in steps),
                 emt=emt_data(emt),
-                task_tree=tree_data(tree),
+                task_tree=tree_data(tree, self.numbering),
                 assignments=assignments,
                 continuing_spans=spans_data(emt),
                 reason=incident.recovery,
                 latency_s=incident.latency_s,
             )
+        )
+
+    # -- the end of the plan ----------------------------------------------------------------
+
+    def goal_check(self, request: GoalCheckRequested) -> GoalChecked:
+        """The end of the plan is a check like any other: the goal must hold in the world
+        model and, where the cell can be inspected, in the cell. If not, a Discrepancy, and
+        the human decides (replan, or ignore: the run ends aborted)."""
+        goal = self.job.problem.goal
+        in_model = satisfy(self.world, goal, Unifier(self.job.problem.types), {}) is not None
+        inspected = self.inspect(goal) if self.inspect is not None else None
+        if in_model and inspected is not False:
+            return self._checked(request, "holds")
+        now = self.clock.now()
+        last = self.subtasks[-1] if self.subtasks else None
+        where = "in the world model" if not in_model else "in the cell (on inspection)"
+        actual = () if inspected is None else (SensorReading("inspection", inspected),)
+        self.bus.publish(
+            Discrepancy(
+                time_s=now,
+                sender=AUTOMATED_MONITOR,
+                subtask_id=last.id if last else 0,
+                resource="",
+                check="goal",
+                condition=str(goal),
+                expected=(),
+                actual=actual,
+            )
+        )
+        incident = Incident(now, last.id if last else 0, "goal", str(goal), detail=where)
+        if inspected is not None:
+            incident.readings = (SensorCheck("inspection", "1", str(int(inspected)), inspected),)
+        self.incidents.append(incident)
+        problem = f"at the end of the plan, the goal {goal} does not hold {where}"
+        # with the goal in the model, the model cannot say what is wrong: no replan can act
+        self._ask(None, incident, problem, "" if in_model else str(goal))
+        return self._checked(request, "revised" if incident.decision == "replan" else "aborted")
+
+    def _checked(self, request: GoalCheckRequested, verdict: str) -> GoalChecked:
+        return GoalChecked(
+            time_s=self.clock.now(),
+            sender=AUTOMATED_MONITOR,
+            correlation_id=request.correlation_id,
+            verdict=verdict,
         )
 
     # -- the world model (3.2.3) -----------------------------------------------------------------
@@ -579,19 +728,22 @@ class AutomatedMonitor:
             return True
         return self._judge(c, self.sensors.read()) is not False
 
-    def _correct_world(self) -> None:
+    def _correct_world(self, world: WorldModel | None = None) -> None:
         """Make the world model agree with the readings on every monitorable condition (3.2.3),
-        and tell the other modules what changed."""
+        and tell the other modules what changed; ``world``: correct that copy, telling no one."""
+        target = self.world if world is None else world
         readings = self.sensors.read()
-        removed, added = self._corrections(readings, self.set_aside)
+        removed, added = self._corrections(readings, self.set_aside, target)
         if removed or added:
-            fault = self._diagnose(readings)
+            fault = self._diagnose(readings, target)
             if fault is not None:  # readings no state explains correct nothing they cannot
                 # explain (setting sensors aside only ever takes corrections away)
                 aside = self.set_aside | frozenset(fault.sensors)
-                removed, added = self._corrections(readings, aside)
+                removed, added = self._corrections(readings, aside, target)
         if removed or added:
-            apply_lists(removed, added, self.world)
+            apply_lists(removed, added, target)
+            if world is not None:
+                return
             self.bus.publish(
                 WorldModelUpdated(
                     time_s=self.clock.now(),
@@ -602,20 +754,18 @@ class AutomatedMonitor:
             )
 
     def _corrections(
-        self, readings: Mapping[str, Reading], aside: frozenset[str]
+        self, readings: Mapping[str, Reading], aside: frozenset[str], world: WorldModel
     ) -> tuple[list[Condition], list[Condition]]:
-        """What the readings, without the sensors ``aside``, contradict in the world model, and
-        the conditions without parameters they confirm that it lacks."""
+        """What the readings, without the sensors ``aside``, contradict in ``world``, and the
+        conditions without parameters they confirm that it lacks."""
         removed = [
-            c
-            for c in self.world
-            if self._monitorable(c) and self._judge(c, readings, aside) is False
+            c for c in world if self._monitorable(c) and self._judge(c, readings, aside) is False
         ]
         added = [
             t.pattern
             for t in self.model.condition_types
             if not t.pattern.args
-            and t.pattern not in self.world
+            and t.pattern not in world
             and self.model.monitorable(t.pattern)
             and self._judge(t.pattern, readings, aside)
         ]
@@ -719,10 +869,3 @@ def _reading(value: object) -> bool | int | float | str | tuple[float, ...]:
     if isinstance(value, tuple | list):
         return tuple(float(v) for v in value)
     return str(value)
-
-
-def _renumber(tree: TaskTree, first_id: int) -> TaskTree:
-    subtasks = tuple(
-        Subtask(first_id + i, s.first_step, s.elements) for i, s in enumerate(tree.subtasks)
-    )
-    return TaskTree(tree.job, subtasks)

@@ -33,12 +33,15 @@ from symbiont.bus.bus import Bus, InProcessBus, Transport
 from symbiont.bus.clock import Clock, VirtualClock
 from symbiont.bus.log import EventLog
 from symbiont.bus.messages import (
+    EXECUTIVE,
     AllocationProposed,
+    ApprovalRequested,
     Dispatch,
     JobAborted,
     JobCompleted,
     Message,
     PlanReady,
+    PlanRevised,
     ProcessData,
     SubtaskCompleted,
     SubtaskInterrupted,
@@ -61,6 +64,8 @@ from symbiont.execution.modules import (
 from symbiont.execution.monitor import AutomatedMonitor, Incident, MonitorOptions
 from symbiont.execution.person import PersonResource
 from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
+from symbiont.execution.timeline import Timeline, TimelineBuilder
+from symbiont.exitcodes import Outcome
 from symbiont.job import Job
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
@@ -100,14 +105,18 @@ class Monitoring:
     """The plan fixes; none: every replan is complete."""
     options: MonitorOptions = MonitorOptions()
     scenario: Scenario = Scenario()
+    watch: bool = True
+    """``False``: the scenario's faults are injected but no Monitor watches (``--no-monitor``
+    with ``--scenario``: what the faults do to an unmonitored cell)."""
 
 
 @dataclass(frozen=True, slots=True)
 class RunSummary:
-    """What a run did: whether the job completed, how long it took and who did what."""
+    """What a run did: how it ended (``outcome``, and the ``reason`` when aborted), how long
+    it took and who did what."""
 
     job: str
-    completed: bool
+    outcome: Outcome
     reason: str
     makespan_s: float
     expected_makespan_s: float
@@ -129,6 +138,12 @@ class RunSummary:
     Monitor set sensors aside as faulty (``set_aside``): not compared."""
     set_aside: tuple[str, ...] = ()
     """The sensors the Monitor found faulty during the run."""
+    labels: tuple[tuple[int, str], ...] = ()
+    """How subtasks a recovery added are shown (``8.1``), by id; the others by their id."""
+    monitored: bool = False
+    """Whether the Automated Monitor watched the run."""
+    timeline: Timeline | None = None
+    """Every attempt, incident and handover in time: what the Gantt chart and report show."""
     goal_reached: bool = False
     """Whether the job's goal holds in the simulated cell itself (not in the world model)."""
     run_id: str = ""
@@ -138,6 +153,15 @@ class RunSummary:
     """The task tree of the job's first plan."""
     learning: tuple[int, ...] = ()
     """The subtasks the first allocation gave to a resource to learn (exploration)."""
+
+    @property
+    def completed(self) -> bool:
+        """The goal holds, in the world model and in the simulated cell."""
+        return self.outcome is Outcome.COMPLETED
+
+    def label(self, subtask_id: int) -> str:
+        """``8`` or ``8.1`` (``symbiont.execution.numbering``)."""
+        return dict(self.labels).get(subtask_id, str(subtask_id))
 
     def seconds_per_resource(self) -> dict[str, float]:
         out = dict.fromkeys(self.resources, 0.0)
@@ -169,8 +193,14 @@ class _Recorder:
     """The message number of each SubtaskCompleted and SubtaskInterrupted not yet learned
     from, by the message's value (a transport may deliver a decoded copy of what was sent)."""
 
+    labels: dict[int, str] = field(default_factory=dict)
+
     def __call__(self, m: Message) -> None:
         self.count += 1
+        if isinstance(m, PlanReady | PlanRevised):
+            for s in m.task_tree.subtasks:
+                if s.label:
+                    self.labels[s.id] = s.label
         if isinstance(m, SubtaskCompleted | SubtaskInterrupted):
             self.numbers[m] = self.count
         if isinstance(m, PlanReady) and self.tree is None:
@@ -195,11 +225,10 @@ class _Recorder:
                     m.outcome,
                 )
             )
-        elif isinstance(m, JobCompleted | JobAborted):
+        elif isinstance(m, JobCompleted | JobAborted) and self.end is None:
             self.end = m
-        expected = getattr(m, "expected_makespan_s", None)
-        if isinstance(expected, float) and not self.expected_makespan_s:
-            self.expected_makespan_s = expected
+        if isinstance(m, ApprovalRequested) and m.sender == EXECUTIVE:
+            self.expected_makespan_s = m.expected_makespan_s  # the last asked is executed
 
 
 def run_job(
@@ -245,10 +274,11 @@ def run_job(
     function to be told Done or Failed); ``inbox`` is how what they say reaches the run;
     ``attach`` is given the run's bus first (a human interface that publishes on it)."""
     clock = clock or VirtualClock()
+    watching = monitoring is not None and monitoring.watch
     bus = bus if bus is not None else InProcessBus()
     if attach is not None:
         attach(bus)
-    hosted = (*MODULES, *(("monitor",) if monitoring is not None else ()))
+    hosted = (*MODULES, *(("monitor",) if watching else ()))
     modules = tuple(m for m in hosted if m not in external)
     announce = getattr(bus, "announce", None)
     if announce is not None:
@@ -256,6 +286,8 @@ def run_job(
             announce(module)
     recorder = _Recorder()
     bus.add_sink(recorder)
+    timeline = TimelineBuilder()
+    bus.add_sink(timeline)
     started = datetime.now(UTC)
     log = EventLog.create(job.name, runs, started) if runs is not None else None
     if log is not None:
@@ -274,7 +306,7 @@ def run_job(
         policy=policy,
         options=options,
         files=files,
-        monitored=monitoring is not None,
+        monitored=watching,
         started=started,
         time_s=clock.now(),
         run_id=run_id,
@@ -294,17 +326,17 @@ def run_job(
         bus.subscribe(SubtaskCompleted, performed)  # first: the world changes, then it is seen
     scheduler = Scheduler(clock, bus, inbox)
     world = SimulatedWorld(job.problem.state)
+    unifier = Unifier(job.problem.types)
     rng = random.Random(seed)
     JobPlannerModule(bus, clock, job, limits or Limits())
     # with a learner, the DTA allocates by what has been learned so far, this run included
     AllocatorModule(bus, clock, learner.resources if learner else resources, policy, explorer)
-    if decider is None and monitoring is not None:
-        decider = ScriptedHuman(monitoring.scenario)
-    HumanInterface(bus, clock, approver, decider)
-    executive_options = ExecutiveOptions(
-        planner, policy, resources.handover_s, monitoring is not None
-    )
-    executive = Executive(bus, clock, scheduler, job, executive_options)
+    decided_by = "human"
+    if decider is None and monitoring is not None and monitoring.watch:
+        decider, decided_by = ScriptedHuman(monitoring.scenario), "script"
+    HumanInterface(bus, clock, approver, decider, decided_by)
+    settings = ExecutiveOptions(planner, policy, resources.handover_s, watching, resources.names)
+    executive = Executive(bus, clock, scheduler, job, settings)
     injector: FaultInjector | None = None
     monitor: AutomatedMonitor | None = None
     sensors: SimulatedSensors | None = None
@@ -348,9 +380,12 @@ def run_job(
             random.Random(rng.random()),
             actions=[r.name for r in job.problem.rules],
         )
+    if monitoring is not None and sensors is not None and watching:
         monitor = AutomatedMonitor(
             bus, clock, scheduler, job, monitoring.model, sensors,
             monitoring.fixes or PlanFixes(), monitoring.options, learn,
+            who_else=lambda elements, now_on: _who_else(resources, elements, now_on),
+            inspect=lambda goal: satisfy(world.true_state, goal, unifier, {}) is not None,
         )  # fmt: skip
     elif learn is not None:
         _observe_completions(bus, learn)
@@ -396,7 +431,14 @@ def run_job(
         if log is not None:
             log.close()
     end = recorder.end
-    completed = isinstance(end, JobCompleted)
+    goal_reached = satisfy(world.true_state, job.problem.goal, unifier, {}) is not None
+    outcome, reason = Outcome.ABORTED, end.reason if isinstance(end, JobAborted) else ""
+    if isinstance(end, JobCompleted) and goal_reached:
+        outcome = Outcome.COMPLETED
+    elif isinstance(end, JobCompleted):  # unmonitored: nobody saw the faults
+        reason = f"the goal {job.problem.goal} does not hold in the simulated cell (unmonitored)"
+    elif end is None:
+        reason = "the run ended without completing or aborting"  # a bug; the soak reports it
     disagreements: list[str] = []
     unobservable: list[str] = []
     aside = monitor.set_aside if monitor is not None else frozenset()
@@ -418,8 +460,8 @@ def run_job(
     handovers = sum(1 for a, b in zip(bars, bars[1:], strict=False) if a.resource != b.resource)
     return RunSummary(
         job=job.name,
-        completed=completed,
-        reason=end.reason if isinstance(end, JobAborted) else "",
+        outcome=outcome,
+        reason=reason,
         makespan_s=end.makespan_s if isinstance(end, JobCompleted) else clock.now(),
         expected_makespan_s=recorder.expected_makespan_s,
         bars=bars,
@@ -435,8 +477,10 @@ def run_job(
         disagreements=tuple(disagreements),
         unobservable=tuple(unobservable),
         set_aside=tuple(sorted(aside)),
-        goal_reached=satisfy(world.true_state, job.problem.goal, Unifier(job.problem.types), {})
-        is not None,
+        goal_reached=goal_reached,
+        labels=tuple(sorted(recorder.labels.items())),
+        monitored=watching,
+        timeline=timeline.timeline(resources.names),
         run_id=run_id,
         task_tree=recorder.tree,
         learning=recorder.learning or (),
@@ -488,6 +532,19 @@ def resource_seeds(cell: Iterable[Resource], rng: random.Random) -> dict[str, fl
     ``symbiont serve robot`` draws the same seeds, so a resource in a process of its own
     draws what it would have drawn in the run's process."""
     return {r.name: rng.random() for r in cell}
+
+
+def _who_else(resources: Resources, elements: tuple[str, ...], now_on: str) -> tuple[str, ...]:
+    """The resources other than ``now_on`` that may do a subtask of these actions."""
+    names = {e.split("(", 1)[0] for e in elements}
+    out = []
+    for r in resources:
+        if r.name == now_on or names & r.cannot:
+            continue
+        if any(names & o.must for o in resources if o.name != r.name):
+            continue
+        out.append(r.name)
+    return tuple(out)
 
 
 def _rows_of(

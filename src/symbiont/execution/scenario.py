@@ -44,7 +44,9 @@ from pathlib import Path
 from symbiont.bus.bus import Bus
 from symbiont.bus.messages import (
     DECISIONS,
+    SIMULATED_CELL,
     Dispatch,
+    FaultInjected,
     HumanDecisionRequested,
     PlanReady,
     SubtaskCompleted,
@@ -221,6 +223,7 @@ class FaultInjector:
         self.running: int | None = None
         self.misses: set[int] = set()
         self.events: list[FaultEvent] = []
+        self._published = 0
         self.done_once: set[int] = set()
         for i, f in enumerate(scenario.faults):
             if f.kind == "slow" and f.resource is not None and f.resource in resources:
@@ -235,6 +238,8 @@ class FaultInjector:
         bus.subscribe(SubtaskInterrupted, self.completed_or_stopped)
 
     def plan_ready(self, m: PlanReady) -> None:
+        """The first plan: the steps each subtask covers (``step = 12``); a fault placed at
+        a step the plan does not have is bad input, found when the run starts."""
         if self.steps:
             return
         first = 1
@@ -253,7 +258,22 @@ class FaultInjector:
             return holds and self.rng.random() < f.probability
         return False
 
+    def publish(self) -> None:
+        """Tell everyone of the faults that happened since the last call (the log's record)."""
+        for e in self.events[self._published :]:
+            self.bus.publish(
+                FaultInjected(
+                    time_s=e.time_s,
+                    sender=SIMULATED_CELL,
+                    kind=e.kind,
+                    subtask_id=e.subtask_id,
+                    detail=e.detail,
+                )
+            )
+        self._published = len(self.events)
+
     def dispatched(self, d: Dispatch) -> None:
+        self.publish()  # a slow resource, from the start
         self.running = d.subtask_id
         for i, f in enumerate(self.scenario.faults):
             if f.kind in ("slow",) or not self._applies(i, f, d):
@@ -267,6 +287,7 @@ class FaultInjector:
                 self._drop_later(d, f.at)
             else:
                 self._sensor_fault(f, d.subtask_id)
+        self.publish()
 
     def _drop_later(self, d: Dispatch, at: float) -> None:
         def drop() -> None:
@@ -276,6 +297,7 @@ class FaultInjector:
             if held is not None:
                 now = self.scheduler.clock.now()
                 self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
+                self.publish()
 
         self.scheduler.after(max(0.0, at) * d.expected_s, drop)
 

@@ -19,6 +19,8 @@ Outcomes (``SoakRun.outcome``):
   sensor could see was taken from the plan: the world model agrees with the cell on
   everything the other sensors can tell, but a fault they cannot see may have gone unseen;
 * ``stopped: ...`` -- the job was aborted, with its reason (its first words name the kind);
+  at the end of the plan the goal is checked like any step, so no run stops because "the
+  plan ran out": the human (the script) is asked, and ``ignore`` ends it "goal not reached";
 * ``ERROR: ...`` -- an exception: always a bug.
 
 A completed run whose goal does not hold in the cell, with no sensor set aside, would be a
@@ -71,6 +73,8 @@ class SoakRun:
             return self.outcome
         if not s.completed and not s.reason:
             return "ended without completing and without a reason"
+        if "plan ran out" in s.reason:
+            return "the plan ran out and nobody was asked about the goal"
         if s.disagreements:
             return f"world model disagrees with the cell on {', '.join(s.disagreements)}"
         if s.completed and not s.goal_reached and not s.set_aside:
@@ -161,7 +165,10 @@ def _kind_of(reason: str) -> str:
 
 
 _KINDS = (
-    ("every subtask was done but the goal", "the plan ran out before the goal held"),
+    ("the plan ran out", "the plan ran out before the goal held"),
+    ("goal not reached, accepted", "goal not reached, accepted"),
+    ("goal not reached", "goal not reached, no recovery could act"),
+    ("stopped by the", "stopped by the human"),
     ("gave up after", "gave up: recoveries in a row without progress"),
     ("no recovery from", "no recovery"),
     ("the human did not approve", "the human rejected the revised plan"),

@@ -47,7 +47,12 @@ def add_allocate_command(
     from symbiont.interface.capabilities_command import add_learning_arguments, budget
 
     add_job_arguments(p)
-    p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
+    p.add_argument(
+        "--planner",
+        choices=sorted(PLANNERS),
+        default=None,
+        help="how the plan is found (default: the job's planner = ..., else goalstack)",
+    )
     p.add_argument(
         "--policy",
         choices=list(POLICIES),
@@ -63,7 +68,12 @@ def add_allocate_command(
         help="give subtask ID to RESOURCE whatever the policy says (repeatable)",
     )
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
-    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument(
+        "--format",
+        choices=("text", "json"),
+        default="text",
+        help="the allocation as a table, or one JSON object",
+    )
     add_learning_arguments(p)
     p.add_argument(
         "--explore",
@@ -114,7 +124,7 @@ def run_allocate(args: argparse.Namespace) -> int:
                 sid,
             )
         overrides[sid] = resource
-    result = PLANNERS[args.planner].plan(job.problem, Limits())
+    result = PLANNERS[args.planner or job.inputs.planner or "goalstack"].plan(job.problem, Limits())
     if not result.solved:
         print(f"symbiont: no plan for {result.goal}: {result.reason}", file=sys.stderr)
         return ExitCode.NO_PLAN

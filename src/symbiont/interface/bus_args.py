@@ -1,9 +1,9 @@
 """The transport options of ``symbiont run`` and ``symbiont serve`` (issue 11, Section 4).
 
-    --bus {in-process,zenoh}   the modules on one in-process bus (default), or on Zenoh
-    --cell NAME                the cell's key prefix, ``symbiont/NAME/...`` (default: the job's)
-    --listen ENDPOINT          where this process listens (default tcp/127.0.0.1:7447)
-    --connect ENDPOINT         a Zenoh peer or router to connect to (repeatable)
+--bus {in-process,zenoh}   the modules on one in-process bus (default), or on Zenoh
+--cell NAME                the cell's key prefix, ``symbiont/NAME/...`` (default: the job's)
+--listen ENDPOINT          where this process listens (default tcp/127.0.0.1:7447)
+--connect ENDPOINT         a Zenoh peer or router to connect to (repeatable)
 """
 
 from __future__ import annotations

@@ -119,7 +119,12 @@ def add_capabilities_command(
     add_job_arguments(p)
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
     add_learning_arguments(p)
-    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument(
+        "--format",
+        choices=("text", "json"),
+        default="text",
+        help="the capabilities as a table, or one JSON object",
+    )
 
 
 def run_capabilities(args: argparse.Namespace) -> int:

@@ -56,9 +56,20 @@ COMMANDS = (
     "schema",
     "capabilities",
     "serve",
+    "log",
 )
 """The subcommands ``build_parser`` can build alone (a command not listed here still works:
 it is then built with all the others)."""
+
+
+DESCRIPTION = """\
+Plan a human-robot job from action operator rules (Parker, ORNL 1989), allocate it between
+the human and the robot, and run it in a simulated cell under the Automated Monitor."""
+
+EPILOG = """\
+exit status: 0 success (a run completed), 1 no plan or a run aborted, 2 bad input,
+3 the environment failed, 130/143 interrupted (docs/exit-codes.md).
+'symbiont COMMAND --help' shows each command's options."""
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -72,6 +83,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     from symbiont.interface.allocate_command import add_allocate_command
     from symbiont.interface.bus_commands import add_schema_command, add_serve_command
     from symbiont.interface.capabilities_command import add_capabilities_command
+    from symbiont.interface.log_command import add_log_command
     from symbiont.interface.pddl_commands import add_export_command, add_import_command
     from symbiont.interface.run_command import add_run_command
 
@@ -83,16 +95,33 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
     from symbiont import __version__
 
-    parser = _Parser(prog="symbiont", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="symbiont",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--version", action="version", version=f"symbiont {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(
+        dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
+    )
 
     if wanted("plan"):
         plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
     if arguments("plan"):
         add_job_arguments(plan)
-        plan.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
-        plan.add_argument("--format", choices=("text", "json"), default="text")
+        plan.add_argument(
+            "--planner",
+            choices=sorted(PLANNERS),
+            default=None,
+            help="how the plan is found (default: the job's planner = ..., else goalstack)",
+        )
+        plan.add_argument(
+            "--format",
+            choices=("text", "json"),
+            default="text",
+            help="the plan as text, or one JSON object (plan, EMT, task tree)",
+        )
         plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
         plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
         plan.add_argument(
@@ -101,7 +130,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             help="JSON: each EMT row lists its continuing conditions too (beside"
             " continuing_spans; quadratic in plan length)",
         )
-        plan.add_argument("-o", "--output", type=Path, help="write the output to this file")
+        plan.add_argument(
+            "-o", "--output", type=Path, help="write the output to this file (- for stdout)"
+        )
         plan.add_argument(
             "--time-limit",
             type=float,
@@ -123,7 +154,14 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             "plan_file",
             type=Path,
             metavar="PLANFILE",
-            help="one action per line (symbiont plan's text or JSON output also reads)",
+            help="one action per line (symbiont plan's text or JSON output also reads);"
+            " - for standard input",
+        )
+        validate.add_argument(
+            "--format",
+            choices=("text", "json"),
+            default="text",
+            help="ok or the first failing step as text, or one JSON object",
         )
 
     if wanted("check"):
@@ -144,8 +182,22 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         check.add_argument(
             "--planner",
             choices=sorted(PLANNERS),
-            default="goalstack",
-            help="the planner whose plan's EMT the coverage is of",
+            default=None,
+            help="the planner whose plan's EMT the coverage is of (default: the job's, else"
+            " goalstack)",
+        )
+        check.add_argument(
+            "--scenario",
+            type=Path,
+            action="append",
+            default=[],
+            help="a scenario file to read too (the job folder's scenarios/*.toml always are)",
+        )
+        check.add_argument(
+            "--format",
+            choices=("text", "json"),
+            default="text",
+            help="text, or one JSON object on standard output (warnings go to standard error)",
         )
     added_by_their_modules: dict[str, Callable[..., None]] = {
         "allocate": add_allocate_command,
@@ -155,6 +207,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         "run": add_run_command,
         "schema": add_schema_command,
         "serve": add_serve_command,
+        "log": add_log_command,
     }
     for name, add in added_by_their_modules.items():
         if wanted(name):
@@ -163,8 +216,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def _write(text: str, output: Path | None) -> None:
-    """Print, or replace ``output`` atomically so a failed write loses nothing."""
-    if output is None:
+    """Print (``output`` none or ``-``), or replace ``output`` atomically so a failed write
+    loses nothing."""
+    if output is None or str(output) == "-":
         sys.stdout.write(text)
         return
     import tempfile
@@ -204,6 +258,11 @@ def _plan(args: argparse.Namespace) -> int:
     from symbiont.planning.task_tree import build_task_tree
 
     job = job_from_args(args)
+    args.planner = args.planner or job.inputs.planner or "goalstack"  # the flag, the job's
+    if args.output is not None and str(args.output) != "-":
+        from symbiont.interface.run_command import check_output
+
+        check_output(args.output)  # before planning, not after
     defaults = Limits()
     seconds = args.time_limit if args.time_limit is not None else DEFAULT_SECONDS.get(args.planner)
     progress = ProgressLine.for_stream(sys.stderr)
@@ -246,7 +305,10 @@ def _read_plan(path: Path) -> tuple[Condition, ...]:
     from symbiont.language.lexer import Source
     from symbiont.language.parser import parse_plan
 
-    source = Source.read(path, ConditionSyntaxError, JobFileError)
+    if str(path) == "-":
+        source = Source("<stdin>", sys.stdin.read())
+    else:
+        source = Source.read(path, ConditionSyntaxError, JobFileError)
     if source.text.lstrip().startswith("{"):
         try:
             data = json.loads(source.text)
@@ -265,6 +327,17 @@ def _validate(args: argparse.Namespace) -> int:
 
     job = job_from_args(args)
     result = validate_plan(job.problem, _read_plan(args.plan_file))
+    if args.format == "json":
+        import json
+
+        data = {
+            "ok": result.ok,
+            "actions": len(result.steps),
+            "goal": str(job.problem.goal),
+            "reason": "" if result.ok else result.reason,
+        }
+        print(json.dumps(data, indent=1))
+        return ExitCode.OK if result.ok else ExitCode.NO_PLAN
     if result.ok:
         print(f"ok: {len(result.steps)} actions reach {job.problem.goal}")
         return ExitCode.OK
@@ -273,26 +346,99 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from symbiont.language.lint import lint_rules
+    """Every file the job names, read; warnings about rules, state conditions no rule
+    mentions, and a goal no planner can reach (delete-relaxed); then monitoring coverage.
+    Warnings are information: the exit status is 0 (bad input: 2)."""
+    import json
+
+    from symbiont.errors import ConditionSyntaxError, JobFileError
+    from symbiont.language.lexer import Source
+    from symbiont.language.lint import lint_rules, unknown_conditions
     from symbiont.namecheck import shared_file_warnings
+    from symbiont.planning.reachability import relaxed_reachable
 
     job = job_from_args(args)
     problem = job.problem
+    warnings = lint_rules(problem.rules, problem.difficulties)
+    if job.inputs.state is not None:  # load_job requires it
+        state = Source.read(job.inputs.state, ConditionSyntaxError, JobFileError)
+        warnings += unknown_conditions(problem.rules, problem.state, state, "state")
+    as_json = args.format == "json"
+    out = sys.stderr if as_json else sys.stdout
     i = job.inputs
-    warnings = [
-        *map(str, lint_rules(problem.rules, problem.difficulties)),
-        *shared_file_warnings(problem, i.resources, i.sensors, i.recovery),
-    ]
-    for w in warnings:
-        print(w)
-    print(
+    names = shared_file_warnings(problem, i.resources, i.sensors, i.recovery)
+    for w in [*map(str, warnings), *names]:  # before a malformed file ends the check
+        print(w, file=out)
+    read = _read_other_files(job, args.scenario)
+    reachable = relaxed_reachable(problem)
+    if reachable is False:
+        print(
+            f"{job.inputs.goal_place[0] if job.inputs.goal_file is None else job.inputs.goal_file}:"
+            f" warning: the goal {problem.goal} cannot be reached from the state, not even with"
+            " every DELETE list ignored: no planner can find a plan",
+            file=out,
+        )
+    summary = (
         f"{job.inputs.rules}: {len(problem.rules)} operator rules, {len(problem.state)} state"
-        f" conditions, goal {problem.goal}; {len(warnings)} warning"
-        f"{'' if len(warnings) == 1 else 's'}"
+        f" conditions, goal {problem.goal}; {len(warnings) + len(names)} warning"
+        f"{'' if len(warnings) + len(names) == 1 else 's'}"
     )
-    if args.coverage != "none":
-        _print_coverage(job, args.planner, per_row=args.coverage == "rows")
+    if as_json:
+        data = {
+            "rules": len(problem.rules),
+            "state": len(problem.state),
+            "goal": str(problem.goal),
+            "goal_reachable": reachable,
+            "warnings": [
+                {"place": str(w.place) if w.place else None, "rule": w.rule, "message": w.message}
+                for w in warnings
+            ]
+            + [{"place": n.split(": warning: ")[0], "rule": None, "message": n} for n in names],
+            "files": [{"role": role, "path": path, "what": what} for role, path, what in read],
+        }
+        sys.stdout.write(json.dumps(data, indent=1) + "\n")
+    else:
+        print(summary)
+        if read:
+            print("also read: " + "; ".join(f"{path} ({what})" for _, path, what in read))
+        if args.coverage != "none":
+            planner = args.planner or job.inputs.planner or "goalstack"
+            _print_coverage(job, planner, per_row=args.coverage == "rows")
     return ExitCode.OK
+
+
+def _read_other_files(job: Job, scenarios: Sequence[Path]) -> list[tuple[str, str, str]]:
+    """Read the resources, sensors, recovery and scenario files (the job folder's
+    ``scenarios/*.toml`` and ``--scenario``): the first malformed one is bad input."""
+    inputs, problem = job.inputs, job.problem
+    out: list[tuple[str, str, str]] = []
+    if inputs.resources is not None:  # each reader is imported only for a file it reads
+        from symbiont.allocation.resources import read_resources
+
+        resources = read_resources(inputs.resources)
+        out.append(("resources", str(inputs.resources), _count(len(resources), "resource")))
+    if inputs.sensors is not None:
+        from symbiont.monitoring.sensors import read_sensor_model
+
+        model = read_sensor_model(inputs.sensors)
+        out.append(("sensors", str(inputs.sensors), _count(len(model.sensors), "sensor")))
+    if inputs.recovery is not None:
+        from symbiont.recovery.fixes import read_plan_fixes
+
+        fixes = read_plan_fixes(inputs.recovery, problem.types, problem.rules)
+        out.append(("recovery", str(inputs.recovery), _count(len(fixes), "problem event")))
+    folder = inputs.job_file.parent / "scenarios" if inputs.job_file is not None else None
+    found = sorted(folder.glob("*.toml")) if folder is not None and folder.is_dir() else []
+    for path in dict.fromkeys([*found, *scenarios]):
+        from symbiont.execution.scenario import read_scenario
+
+        scenario = read_scenario(path)
+        out.append(("scenario", str(path), _count(len(scenario.faults), "fault")))
+    return out
+
+
+def _count(n: int, what: str) -> str:
+    return f"{n} {what}" if n == 1 else f"{n} {what}s"
 
 
 def _print_coverage(job: Job, planner: str, per_row: bool) -> None:
@@ -326,7 +472,11 @@ def _command_in(argv: Sequence[str]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = build_parser(_command_in(argv)).parse_args(argv)
+    parser = build_parser(_command_in(argv))
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # the command's own usage, not the top level's
+        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        commands.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         check_flags(args)
         if args.command == "plan":
@@ -345,6 +495,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from symbiont.interface.capabilities_command import run_capabilities
 
             return run_capabilities(args)
+        if args.command == "log":
+            from symbiont.interface.log_command import run_log
+
+            return run_log(args)
         if args.command == "schema":
             from symbiont.interface.bus_commands import run_schema
 

@@ -1,34 +1,156 @@
-"""The Gantt chart of a run: who held the arm for which subtask, and when."""
+"""The Gantt chart of a run: who held the arm for which subtask, when, and what went wrong.
+
+Drawn from the run's ``Timeline`` (``symbiont.execution.timeline``), the data model a live
+chart shares: one lane per resource with a bar per attempt, coloured by resource; attempts
+that failed, were interrupted or were redone are hatched, one still running has a dashed
+edge; each bar carries its subtask's number (``8``, ``8.1``) where it fits, and where it
+does not the numbers are thinned to every k-th so they never overlap (a 500-subtask job is
+drawn wider, up to 40 inches). Above the lanes, the incidents lane marks each fault,
+detection, decision and recovery, with a faint line down through the lanes; handovers of
+the arm are short grey ticks between the lanes. A legend says all of it.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from symbiont.execution.run import RunSummary
+from symbiont.execution.timeline import Timeline
+
+HATCHED = ("failure", "interrupted", "redone")
+MARKS = {  # kind: (marker, colour, label)
+    "fault": ("X", "#d62728", "fault (simulated)"),
+    "detection": ("v", "#ff7f0e", "detection (Monitor)"),
+    "decision": ("o", "#1f77b4", "decision (human, script or system)"),
+    "recovery": ("^", "#2ca02c", "recovery (plan revised)"),
+}
+_CHAR_PX = 6.5  # the width of a label character at fontsize 7, in pixels at 120 dpi
+_DPI = 120
 
 
-def draw_gantt(summary: RunSummary, path: Path) -> None:
-    """One lane per resource, one bar per subtask, coloured by resource, to a PNG."""
+@dataclass(frozen=True, slots=True)
+class GanttDrawn:
+    """What a chart shows: how many bars, labels and incident marks it drew."""
+
+    bars: int
+    labels: int
+    marks: int
+
+
+def draw_gantt(summary: RunSummary, path: Path) -> GanttDrawn:
+    """The run's chart, to a PNG at ``path``."""
+    if summary.timeline is None:
+        raise ValueError("the run has no timeline")  # run_job always records one
+    return draw_timeline(summary.timeline, path, _title(summary))
+
+
+def _title(s: RunSummary) -> str:
+    state = s.outcome.value + (f": {s.reason}" if s.reason else "")
+    if len(state) > 110:
+        state = state[:107] + "..."
+    return (
+        f"{s.job}: {state}\n{len(s.bars)} subtasks done in {s.makespan_s:.0f} s"
+        f" (expected {s.expected_makespan_s:.0f} s), {s.handovers} handovers, seed {s.seed}"
+    )
+
+
+def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
+    """Any timeline (a finished run's, or one read from a log) as a PNG."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
-    lanes = list(summary.resources)
+    lanes = list(t.resources)
+    end = max(t.end_s, max((a.end_s for a in t.attempts), default=0.0), 1.0)
+    width_in = min(40.0, max(12.0, len(t.attempts) * 0.2))
+    fig, ax = plt.subplots(figsize=(width_in, 2.2 + 0.9 * len(lanes)))
     colours = plt.get_cmap("tab10")
-    fig, ax = plt.subplots(figsize=(12, 1.2 + 0.8 * len(lanes)))
-    for i, resource in enumerate(lanes):
-        spans = [(b.start_s, b.end_s - b.start_s) for b in summary.bars if b.resource == resource]
-        ax.broken_barh(spans, (i - 0.35, 0.7), facecolors=colours(i), edgecolor="white", lw=0.3)
-    ax.set_yticks(range(len(lanes)), lanes)
+    px_per_s = (width_in * _DPI * 0.85) / end
+    colour_of = {r: colours(i % 10) for i, r in enumerate(lanes)}
+    step = _label_step(t, px_per_s)
+    labels = 0
+    for k, a in enumerate(t.attempts):
+        y = lanes.index(a.resource) if a.resource in lanes else 0
+        hatched = a.outcome in HATCHED
+        ax.broken_barh(
+            [(a.start_s, max(a.end_s - a.start_s, end * 1e-4))],
+            (y - 0.35, 0.7),
+            facecolors=colour_of.get(a.resource, "grey"),
+            edgecolor="black" if hatched else "white",
+            linestyle="--" if a.outcome == "running" else "-",
+            lw=0.4,
+            hatch="////" if hatched else None,
+            alpha=0.55 if hatched else 1.0,
+        )
+        fits = _fits(a.label, a.end_s - a.start_s, px_per_s)
+        if (step == 1 and fits) or (step > 1 and k % step == 0):  # thinned: never overlapping
+            labels += 1
+            ax.text(
+                (a.start_s + a.end_s) / 2, y, a.label, ha="center", va="center", fontsize=7,
+                color="white" if fits and not hatched else "black", clip_on=True,
+            )  # fmt: skip
+    marks_y = len(lanes)
+    for row, (kind, (marker, colour, _)) in enumerate(MARKS.items()):
+        times = [m.time_s for m in t.marks if m.kind == kind]
+        row_y = marks_y + 0.3 - 0.2 * row  # one row per kind: marks at one moment stay apart
+        if times:
+            ax.scatter(times, [row_y] * len(times), marker=marker, color=colour, s=30, zorder=3)
+            for x in times:
+                ax.axvline(x, color=colour, alpha=0.2, lw=0.8, zorder=0)
+    detections = [m for m in t.marks if m.kind == "detection"]
+    if len(detections) <= 12:  # few enough to say what each was
+        for m in detections:
+            ax.annotate(
+                f"{m.label}: {m.text}", (m.time_s, marks_y + 0.1), xytext=(6, 0),
+                textcoords="offset points", fontsize=7, va="center", color="#a04000",
+            )  # fmt: skip
+    for h in t.handovers:
+        ys = [lanes.index(r) for r in (h.from_resource, h.to_resource) if r in lanes]
+        if len(ys) == 2:
+            ax.vlines(h.time_s, min(ys) + 0.35, max(ys) - 0.35, color="grey", lw=0.6)
+    ax.set_yticks([*range(len(lanes)), marks_y], [*lanes, "incidents"])
+    ax.set_ylim(-0.7, marks_y + 0.7)
+    ax.set_xlim(0, end * 1.01)
     ax.set_xlabel("time (s)")
-    state = "completed" if summary.completed else "aborted"
-    ax.set_title(
-        f"{summary.job}: {len(summary.bars)} subtasks, {state} in {summary.makespan_s:.0f} s,"
-        f" {summary.handovers} handovers (seed {summary.seed})"
-    )
-    ax.set_xlim(0, max(summary.makespan_s, 1.0))
+    ax.set_title(title, fontsize=9, loc="left")
     ax.grid(axis="x", alpha=0.3)
+    handles: list[Any] = [Patch(facecolor=colour_of[r], label=r) for r in lanes]
+    handles.append(
+        Patch(
+            facecolor="lightgrey",
+            hatch="////",
+            edgecolor="black",
+            label="failed, interrupted or redone",
+        )
+    )
+    handles += [
+        Line2D([], [], marker=m, color=c, linestyle="", label=text) for m, c, text in MARKS.values()
+    ]
+    handles.append(Line2D([], [], color="grey", lw=0.8, label="handover of the arm"))
+    ax.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.18 - 0.04 * (len(lanes) < 3)),
+        ncol=min(len(handles), 8), fontsize=7, frameon=False,
+    )  # fmt: skip
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=_DPI)
     plt.close(fig)
+    return GanttDrawn(len(t.attempts), labels, len(t.marks))
+
+
+def _fits(label: str, seconds: float, px_per_s: float) -> bool:
+    return seconds * px_per_s >= len(label) * _CHAR_PX + 2
+
+
+def _label_step(t: Timeline, px_per_s: float) -> int:
+    """Label every k-th attempt: 1 when most labels fit, more when bars are narrow."""
+    if not t.attempts:
+        return 1
+    widths = sorted((a.end_s - a.start_s) * px_per_s for a in t.attempts)
+    median = widths[len(widths) // 2]
+    need = _CHAR_PX * 3 + 2
+    return 1 if median >= need else int(need // max(median, 0.5)) + 1

@@ -49,6 +49,7 @@ from symbiont.interface.job_args import add_job_arguments, job_from_args
 if TYPE_CHECKING:
     from rich.console import Console
 
+    from symbiont.bus.messages import ApprovalRequested, Override
     from symbiont.execution.modules import Decider
     from symbiont.execution.run import Monitoring, RunSummary
     from symbiont.interface.terminal import Progress
@@ -68,15 +69,43 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
 
     add_job_arguments(p)
     p.add_argument("--approve", action="store_true", help="approve the allocation as proposed")
-    p.add_argument("--policy", choices=list(POLICIES), default=DEFAULT_POLICY)
-    p.add_argument("--planner", choices=sorted(PLANNERS), default="goalstack")
+    p.add_argument(
+        "--override",
+        action="append",
+        default=[],
+        metavar="ID=RESOURCE",
+        help="give subtask ID to RESOURCE, then approve the revised allocation (repeatable)",
+    )
+    p.add_argument(
+        "--policy",
+        choices=list(POLICIES),
+        default=DEFAULT_POLICY,
+        help=f"allocation policy of the DTA (default {DEFAULT_POLICY})",
+    )
+    p.add_argument(
+        "--planner",
+        choices=sorted(PLANNERS),
+        default=None,
+        help="the Job Planner's planner (default: the job's planner = ..., else goalstack)",
+    )
+    p.add_argument(
+        "--format",
+        choices=("text", "json"),
+        default="text",
+        help="the summary as text, or the report as one JSON object on standard output",
+    )
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the simulation")
     p.add_argument(
         "--realtime", type=float, metavar="SPEED", help="run on the wall clock, SPEED times fast"
     )
     p.add_argument("--gantt", type=Path, metavar="FILE.png", help="draw who did what when")
-    p.add_argument("--report", type=Path, metavar="FILE.json", help="write the summary")
+    p.add_argument(
+        "--report",
+        type=Path,
+        metavar="FILE.json",
+        help="write the report (every attempt and incident) as JSON; - for standard output",
+    )
     p.add_argument("--runs", type=Path, default=Path("runs"), help="folder of event logs")
     p.add_argument("--scenario", type=Path, help="faults to inject and the human's answers")
     p.add_argument(
@@ -147,6 +176,15 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     from symbiont.interface.terminal import Progress, terminal_approver
 
     job = job_from_args(args)
+    args.planner = args.planner or job.inputs.planner or "goalstack"
+    to_stdout = args.format == "json" or str(args.report) == "-"
+    if args.runs is not None and any(
+        o is not None and Path(o).parent == args.runs for o in (args.gantt, args.report)
+    ):
+        args.runs.mkdir(parents=True, exist_ok=True)  # the run makes it anyway: outputs may go in
+    for output in (args.gantt, args.report):
+        if output is not None and str(output) != "-":
+            check_output(output)
     path = args.resources or job.inputs.resources
     if path is None:
         raise JobFileError(
@@ -159,12 +197,14 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     sensors = None if args.no_monitor else job.inputs.sensors
     for w in shared_file_warnings(job.problem, path, sensors, job.inputs.recovery):
         print(w, file=sys.stderr)
-    console = Console(highlight=False)
-    wrong = _web_flags_wrong(args, resources.names)
+    # piped: no wrapping; with the report on standard output, everything else on standard error
+    stream = sys.stderr if to_stdout else sys.stdout
+    console = Console(file=stream, highlight=False, soft_wrap=not stream.isatty())
+    wrong = _web_flags_wrong(args, resources.names) or refused(args, job)
     if wrong:
-        print(f"symbiont: {wrong}", file=sys.stderr)
+        print(f"symbiont run: {wrong}", file=sys.stderr)
         return ExitCode.BAD_INPUT
-    if not args.approve and not args.web and not sys.stdin.isatty():
+    if not args.approve and not args.override and not args.web and not sys.stdin.isatty():
         print(
             "symbiont: run needs the human's approval (3.3): pass --approve, or run it in a"
             " terminal to be asked",
@@ -201,8 +241,10 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
             explorer = Explorer(learner, args.explore, random.Random(f"explore:{args.seed}"))
     say_capabilities(state, Path(path))
     progress = Progress(console, bool(args.realtime))
-    if args.approve:
-        approver: Any = approve_all
+    if args.override:
+        approver: Any = scripted_overrides(tuple(args.override))
+    elif args.approve:
+        approver = approve_all
     elif web is not None:
         approver = web.human.approve
     else:
@@ -272,11 +314,14 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
 
         draw_gantt(summary, args.gantt)
         console.print(f"Gantt chart: {args.gantt}")
-    if args.report:
-        import json
+    import json
 
-        args.report.write_text(json.dumps(report_json(summary), indent=1) + "\n")
+    report = json.dumps(report_json(summary), indent=1) + "\n"
+    if args.report is not None and str(args.report) != "-":
+        args.report.write_text(report)
         console.print(f"report: {args.report}")
+    if to_stdout:
+        sys.stdout.write(report)
     status = ExitCode.OK if summary.completed else ExitCode.ABORTED
     if web is not None:
         _web_finish(args, web, summary, learner, console)
@@ -344,6 +389,20 @@ def _web_finish(
         pass
 
 
+def check_output(path: Path) -> None:
+    """An output that cannot be written is found before the run, not after it (exit 3)."""
+    import errno
+    import os
+
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise OSError(errno.EISDIR, "is a folder, not a file", str(path))
+    if not folder.is_dir():
+        raise OSError(errno.ENOENT, "no such folder to write into", str(path))
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise OSError(errno.EACCES, "cannot be written", str(path))
+
+
 def _options(args: argparse.Namespace) -> dict[str, object]:
     """The flags of this run, for its header (``RunStarted.options``)."""
     return {k: v for k, v in sorted(vars(args).items()) if k not in ("command", "token")}
@@ -361,9 +420,21 @@ def _files(args: argparse.Namespace, resources: Path, state: Any) -> list[tuple[
     return files
 
 
+def refused(args: argparse.Namespace, job: Any) -> str:
+    """Why a flag given cannot take effect with the others and the job, or ''."""
+    monitored = not args.no_monitor and job.inputs.sensors is not None
+    if args.decide and not monitored:
+        why = "--no-monitor" if args.no_monitor else "the job has no sensor model (sensors = ...)"
+        return f"--decide has no effect: no Automated Monitor asks anything ({why})"
+    if args.scenario and job.inputs.sensors is None:
+        return "--scenario needs the job's sensor model (sensors = ...) to simulate the faults"
+    return ""
+
+
 def _monitoring(args: argparse.Namespace, job: Any) -> Any:
-    """The Automated Monitor's set-up from the job and the flags (none without sensors)."""
-    if args.no_monitor or job.inputs.sensors is None:
+    """The Automated Monitor's set-up from the job and the flags (none without sensors);
+    ``--no-monitor`` with ``--scenario`` injects the faults with no Monitor watching."""
+    if job.inputs.sensors is None or (args.no_monitor and not args.scenario):
         return None
     from symbiont.execution.monitor import MonitorOptions
     from symbiont.execution.run import Monitoring
@@ -377,6 +448,8 @@ def _monitoring(args: argparse.Namespace, job: Any) -> Any:
 
         fixes = read_plan_fixes(job.inputs.recovery, job.problem.types, job.problem.rules)
     scenario = read_scenario(args.scenario) if args.scenario else Scenario()
+    if args.no_monitor:
+        return Monitoring(model, None, MonitorOptions(), scenario, watch=False)
     options = MonitorOptions(planner=args.planner if args.planner != "goalstack" else "search")
     return Monitoring(model, fixes, options, scenario)
 
@@ -390,7 +463,7 @@ def _decider(
 ) -> Decider | None:
     """The page (``--decide web``, the default with ``--web``), the human in the terminal
     (``--decide ask``), or None: the scenario's answers (3.2.1)."""
-    if monitoring is None:
+    if monitoring is None or not monitoring.watch:
         return None
     if web is not None and args.decide in (None, "web"):
         return web.human.decide
@@ -416,6 +489,30 @@ def _print_learning(console: Console, learner: Any, path: Path) -> None:
         console.print(f"  ... and {len(changes) - 12} more")
 
 
+def scripted_overrides(text: tuple[str, ...]) -> Any:
+    """``--override ID=RESOURCE``: applied at the first approval, then approved as revised;
+    a subtask or resource that does not exist is bad input."""
+    from symbiont.errors import JobFileError
+    from symbiont.interface.terminal import parse_overrides
+
+    done = False
+
+    def approver(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:
+        nonlocal done
+        if done:
+            if request.note.startswith("not applied"):
+                raise JobFileError("--override", 1, 1, request.note)
+            return True, ()
+        done = True
+        ids = {a.label or str(a.subtask_id): a.subtask_id for a in request.assignments}
+        parsed = parse_overrides(" ".join(text), ids, request.resources)
+        if isinstance(parsed, str):
+            raise JobFileError("--override", 1, 1, parsed)
+        return True, parsed
+
+    return approver
+
+
 def _print_summary(console: Console, s: RunSummary) -> None:
     from rich.table import Table
 
@@ -424,7 +521,7 @@ def _print_summary(console: Console, s: RunSummary) -> None:
     table = Table(show_header=True, title_justify="left")
     for col in ("resource", "subtasks", "busy s"):
         table.add_column(col, justify="right" if col != "resource" else "left")
-    busy = s.seconds_per_resource()
+    busy = s.timeline.busy_s() if s.timeline else s.seconds_per_resource()  # every attempt
     for r, n in s.subtasks_per_resource().items():
         table.add_row(r, str(n), f"{busy[r]:.1f}")
     console.print(table)
@@ -448,24 +545,28 @@ def _shown(path: Path) -> Path:
 
 
 def incident_lines(s: RunSummary) -> list[str]:
-    """Every fault, detection, decision and recovery, with its latency."""
+    """Every fault, detection, decision and recovery, with its latency; subtasks as shown
+    (``8.1``), and who decided (the human, the scenario's script, or the system)."""
     lines = []
+    if not s.monitored and s.faults:
+        lines.append("unmonitored (--no-monitor): the faults were injected and nobody watched")
     for f in s.faults:
         seen = next((i for i in s.incidents if i.time_s >= f.time_s), None)
         detected = (
-            f"detected {seen.time_s - f.time_s:.1f} s later ({seen.check} {seen.condition})"
+            f"detected {seen.time_s - f.time_s:.1f} s later ({_what(seen)})"
             if seen
             else "not detected"
         )
-        lines.append(
-            f"fault at {f.time_s:.1f} s in subtask {f.subtask_id}: {f.kind} {f.detail}; {detected}"
-        )
+        detail = f" {f.detail}" if f.detail else ""
+        where = f"in subtask {s.label(f.subtask_id)}" if f.subtask_id else "from the start"
+        lines.append(f"fault at {f.time_s:.1f} s {where}: {f.kind}{detail}; {detected}")
     for i in s.incidents:
-        what = f"{i.check} {i.condition}".strip()
-        recovery = f"; {i.recovery} ({i.latency_s * 1000:.1f} ms)" if i.recovery else ""
+        recovery = f"; {i.recovery}" if i.recovery else ""
+        if i.recovery and i.latency_s:
+            recovery += f" ({i.latency_s * 1000:.1f} ms)"
         lines.append(
-            f"problem at {i.time_s:.1f} s in subtask {i.subtask_id}: {what} {i.detail}".rstrip()
-            + f"; human: {i.decision or '-'}{recovery}"
+            f"problem at {i.time_s:.1f} s in subtask {s.label(i.subtask_id)}: {_what(i)}"
+            f"; {i.decided_by or 'human'}: {i.decision or '-'}{recovery}"
         )
     if s.set_aside:
         lines.append(
@@ -475,41 +576,97 @@ def incident_lines(s: RunSummary) -> list[str]:
         )
     if s.disagreements:
         lines.append(f"world model disagrees with the cell on: {', '.join(s.disagreements)}")
-    if s.completed and not s.goal_reached:
-        lines.append("the goal does not hold in the simulated cell: a fault went unseen")
     return lines
 
 
+def _what(i: Any) -> str:
+    """An incident in words: ``continuing Grasped(Lever)``, ``overrun (70.1 s elapsed)``."""
+    if i.check == "time":
+        return f"overrun ({i.detail})" if i.detail else "overrun"
+    what = f"{i.check} {i.condition}".strip()
+    return f"{what} ({i.detail})" if i.detail else what
+
+
 def report_json(s: RunSummary) -> dict[str, Any]:
+    """The run as JSON: its outcome, every attempt, every incident with its readings and
+    decision, per-resource totals, and the time waited for the human apart from work."""
+    t = s.timeline
+    busy = t.busy_s() if t else s.seconds_per_resource()
+    done = t.done() if t else s.subtasks_per_resource()
+    attempts = t.attempts if t else ()
     return {
         "job": s.job,
+        "outcome": s.outcome.value,
         "completed": s.completed,
         "reason": s.reason,
+        "monitored": s.monitored,
         "makespan_s": s.makespan_s,
         "expected_makespan_s": s.expected_makespan_s,
+        "work_s": sum(busy.values()),
+        "waiting_for_human_s": t.waiting_s if t else 0.0,
         "handovers": s.handovers,
         "seed": s.seed,
         "messages": s.messages,
         "log": str(s.log) if s.log else None,
         "per_resource": {
-            r: {"subtasks": s.subtasks_per_resource()[r], "busy_s": s.seconds_per_resource()[r]}
+            r: {
+                "subtasks": done.get(r, 0),
+                "attempts": sum(1 for a in attempts if a.resource == r),
+                "busy_s": busy.get(r, 0.0),
+            }
             for r in s.resources
         },
+        "attempts": [
+            {
+                "id": a.subtask_id,
+                "label": a.label,
+                "name": a.name,
+                "resource": a.resource,
+                "attempt": a.attempt,
+                "start_s": a.start_s,
+                "end_s": a.end_s,
+                "expected_s": a.expected_s,
+                "outcome": a.outcome,
+            }
+            for a in attempts
+        ],
         "faults": [
-            {"time_s": f.time_s, "kind": f.kind, "subtask": f.subtask_id, "detail": f.detail}
+            {
+                "time_s": f.time_s,
+                "kind": f.kind,
+                "subtask": f.subtask_id,
+                "label": s.label(f.subtask_id),
+                "detail": f.detail,
+            }
             for f in s.faults
         ],
         "incidents": [
             {
                 "time_s": i.time_s,
                 "subtask": i.subtask_id,
+                "label": s.label(i.subtask_id),
                 "check": i.check,
                 "condition": i.condition,
+                "detail": i.detail,
+                "readings": [
+                    {
+                        "sensor": r.sensor,
+                        "expected": r.expected,
+                        "actual": r.actual,
+                        "agrees": r.agrees,
+                    }
+                    for r in i.readings
+                ],  # fmt: skip
                 "decision": i.decision,
+                "decided_by": i.decided_by,
                 "recovery": i.recovery,
                 "recovery_latency_s": i.latency_s,
             }
             for i in s.incidents
+        ],
+        "handovers_at": [
+            {"time_s": h.time_s, "from": h.from_resource, "to": h.to_resource}
+            for h in (t.handovers if t else ())
         ],
         "disagreements": list(s.disagreements),
         "sensors_set_aside": list(s.set_aside),
@@ -518,6 +675,7 @@ def report_json(s: RunSummary) -> dict[str, Any]:
         "subtasks": [
             {
                 "id": b.subtask_id,
+                "label": s.label(b.subtask_id),
                 "name": b.name,
                 "resource": b.resource,
                 "start_s": b.start_s,

@@ -9,14 +9,20 @@
   the header, ADD or DELETE LIST that neither the matched goal nor any precondition binds
   when the rule is chosen for one of its ADD conditions; a rule with an empty ADD LIST,
   which no goal can ever select;
-* a difficult condition (2.2.5) that no rule mentions.
+* a difficult condition (2.2.5) that no rule mentions;
+* a condition of the state (2.2.3) or the goal whose name no rule mentions
+  (``unknown_conditions``: ``Handemtpy`` for ``Handempty``), with the nearest name a rule
+  does use.
 """
 
 from __future__ import annotations
 
+import difflib
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from symbiont.language.lexer import Source
 from symbiont.language.terms import (
     Condition,
     Occurrence,
@@ -52,6 +58,34 @@ def lint_rules(rules: RuleSet, difficulties: Iterable[str] = ()) -> list[LintWar
     for d in difficulties:
         if d not in mentioned:
             out.append(LintWarning(None, "difficulties", f"{d!r} is not a condition of any rule"))
+    return out
+
+
+def unknown_conditions(
+    rules: RuleSet, conditions: Iterable[Condition], source: Source | None, what: str
+) -> list[LintWarning]:
+    """A warning for each condition whose name no rule mentions (in a header's conditions,
+    PRECONDITIONS, ADD or DELETE LIST): no rule can use it or change it, so it is probably
+    a typo; placed at its first occurrence in ``source`` (``what`` names the input: state,
+    goal)."""
+    mentioned = {c.name for op in rules for c in (*op.preconditions, *op.add_list, *op.delete_list)}
+    lowered = {m.lower(): m for m in mentioned}
+    out: list[LintWarning] = []
+    for name in dict.fromkeys(c.name for c in conditions):
+        if name in mentioned:
+            continue
+        near = lowered.get(name.lower()) or next(
+            iter(difflib.get_close_matches(name, sorted(mentioned), n=1, cutoff=0.75)), None
+        )
+        hint = f" (did you mean {near}?)" if near else ""
+        place = None
+        if source is not None:
+            found = re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])", source.text)
+            if found is not None:
+                line, col = source.place(found.start())
+                place = SourcePlace(source.name, line, col)
+        message = f"no rule mentions the condition {name}: no rule can use or change it{hint}"
+        out.append(LintWarning(place, what, message))
     return out
 
 

@@ -380,7 +380,7 @@ class _Search:
         return None
 
     def give_up(self, s: _State | None, root: Condition, why: str) -> PlanResult:
-        reason = f"{why} and {self.dead_ends} dead ends, without a plan for {root}"
+        reason = f"{why} and {_dead_ends(self.dead_ends)}, without a plan for {root}"
         steps = tuple(s.steps) if s is not None else ()
         return PlanResult(
             PlanStatus.LIMIT, BacktrackingPlanner.name, root, steps, reason, self.iterations
@@ -388,7 +388,7 @@ class _Search:
 
     def exhausted(self, root: Condition) -> PlanResult:
         tried = (
-            f"after {self.iterations} goal-stack cycles and {self.dead_ends} dead ends;"
+            f"after {self.iterations} goal-stack cycles and {_dead_ends(self.dead_ends)};"
             f" the first: {self.first_dead_end}"
         )
         status = PlanStatus.NO_PLAN
@@ -465,3 +465,7 @@ def _state_key(s: _State) -> int:
         where = -1 if e.parent is None else e.parent.depth
         entries.append((canon(e.condition), e.last, e.chosen is not None, use_key, where))
     return hash(tuple(entries))
+
+
+def _dead_ends(n: int) -> str:
+    return f"{n} dead end" if n == 1 else f"{n} dead ends"

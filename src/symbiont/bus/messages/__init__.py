@@ -51,6 +51,8 @@ describes them but does not show them)::
           reallocate  ReallocateRequested to the DTA; the subtask starts anew
           replan      insert the plan fix and AllocationRequested for its subtasks (3.3),
                       or, with no fix, ReplanRequested to the Job Planner
+      on GoalCheckRequested (the plan ran out): the goal must hold; if not, a Discrepancy
+        and the human's decision as above (ignore ends the job aborted); reply GoalChecked
       until JobCompleted or JobAborted
 
 The executive and the human interface (Presenter/Interpreter) close the loop: the human
@@ -78,6 +80,7 @@ from symbiont.bus.messages.base import (
     EXECUTIVE,
     HUMAN_INTERFACE,
     JOB_PLANNER,
+    SIMULATED_CELL,
     Message,
     Record,
     Reply,
@@ -96,6 +99,7 @@ from symbiont.bus.messages.codec import (
 )
 from symbiont.bus.messages.execution import (
     Dispatch,
+    FaultInjected,
     JobAborted,
     JobCompleted,
     ModuleStatus,
@@ -108,14 +112,20 @@ from symbiont.bus.messages.execution import (
 from symbiont.bus.messages.interface import OPERATOR_ACTIONS, OperatorAction
 from symbiont.bus.messages.monitoring import (
     CHECKS,
+    DECIDED_BY,
     DECISIONS,
+    GOAL_VERDICTS,
+    Choice,
     Discrepancy,
     ExpectedReading,
+    GoalChecked,
+    GoalCheckRequested,
     HumanDecision,
     HumanDecisionRequested,
     Overrun,
     PlanRevised,
     Reading,
+    SensorCheck,
     SensorReading,
 )
 from symbiont.bus.messages.planning import (
@@ -132,6 +142,14 @@ from symbiont.bus.messages.planning import (
 from symbiont.bus.messages.run import JobFileData, OptionData, ProcessData, RunStarted
 
 __all__ = [
+    "SIMULATED_CELL",
+    "FaultInjected",
+    "DECIDED_BY",
+    "GOAL_VERDICTS",
+    "Choice",
+    "GoalChecked",
+    "GoalCheckRequested",
+    "SensorCheck",
     "JobFileData",
     "OptionData",
     "ProcessData",

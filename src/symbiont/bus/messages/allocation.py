@@ -22,6 +22,10 @@ class Assignment(Record, frozen=True):
     alternative_s: float | None
     reason: str
     learning: bool = False
+    name: str = ""
+    """The subtask's name (its actions), so that an interface can show what is allocated."""
+    label: str = ""
+    """How the subtask is shown (``8.1``); empty: its id."""
 
 
 class Override(Record, frozen=True):
@@ -51,6 +55,8 @@ class AllocationProposed(Reply, frozen=True, kw_only=True):
     assignments: tuple[Assignment, ...]
     expected_makespan_s: Seconds
     policy: str
+    refused: str = ""
+    """Why overrides asked for could not be applied ('' if all were)."""
 
     def __post_init__(self) -> None:
         Reply.__post_init__(self)
@@ -65,6 +71,11 @@ class ApprovalRequested(Request, frozen=True, kw_only=True):
 
     assignments: tuple[Assignment, ...]
     expected_makespan_s: float
+    resources: tuple[str, ...] = ()
+    """The names an override may give."""
+    note: str = ""
+    """What changed since the last question: overrides applied, or refused and why. After
+    overrides the revised allocation is asked about again, until approved as it stands."""
 
 
 class AllocationApproved(Reply, frozen=True, kw_only=True):

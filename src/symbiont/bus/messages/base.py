@@ -20,6 +20,7 @@ DYNAMIC_TASK_ALLOCATOR = "dynamic_task_allocator"
 AUTOMATED_MONITOR = "automated_monitor"
 EXECUTIVE = "executive"
 HUMAN_INTERFACE = "human_interface"
+SIMULATED_CELL = "simulated_cell"
 
 Seconds = Annotated[float, msgspec.Meta(ge=0)]
 """A duration or a clock time in seconds; the schema says ``minimum: 0``."""

@@ -31,6 +31,7 @@ from symbiont.bus.messages.allocation import (
 from symbiont.bus.messages.base import Message, Reply, Request
 from symbiont.bus.messages.execution import (
     Dispatch,
+    FaultInjected,
     JobAborted,
     JobCompleted,
     ModuleStatus,
@@ -43,6 +44,8 @@ from symbiont.bus.messages.execution import (
 from symbiont.bus.messages.interface import OperatorAction
 from symbiont.bus.messages.monitoring import (
     Discrepancy,
+    GoalChecked,
+    GoalCheckRequested,
     HumanDecision,
     HumanDecisionRequested,
     Overrun,
@@ -81,8 +84,11 @@ _ALL: tuple[type[Message], ...] = (
     HumanDecisionRequested,
     HumanDecision,
     OperatorAction,
+    GoalCheckRequested,
+    GoalChecked,
     SubtaskInterrupted,
     PlanRevised,
+    FaultInjected,
     JobCompleted,
     JobAborted,
     ModuleStatus,
@@ -100,6 +106,7 @@ REPLY_TYPES: dict[type[Request], tuple[type[Reply], ...]] = {
     ReallocateRequested: (AllocationProposed,),
     ApprovalRequested: (AllocationApproved, AllocationRejected),
     HumanDecisionRequested: (HumanDecision,),
+    GoalCheckRequested: (GoalChecked,),
 }
 """The replies each request type may be answered with."""
 

@@ -18,6 +18,9 @@ class Dispatch(Message, frozen=True, kw_only=True):
     resource: str
     expected_s: Seconds
     attempt: int = 1
+    label: str = ""
+    """How the subtask is shown (``8.1`` for a revision, ``SubtaskData.label``; empty: the
+    id)."""
 
     def __post_init__(self) -> None:
         Message.__post_init__(self)
@@ -78,6 +81,19 @@ class WorldModelUpdated(Message, frozen=True, kw_only=True):
     added: tuple[str, ...]
     deleted: tuple[str, ...]
     subtask_id: int | None = None
+
+
+class FaultInjected(Message, frozen=True, kw_only=True):
+    """Simulated cell -> all: a scenario's fault happened (``symbiont.execution.scenario``).
+
+    Not a message of the report's symbiont: the record, in the log, of what the simulation
+    did, so that a timeline shows the fault beside its detection. ``subtask_id`` 0: from the
+    start of the run (a slow resource).
+    """
+
+    kind: str
+    subtask_id: int
+    detail: str = ""
 
 
 class JobCompleted(Message, frozen=True, kw_only=True):

@@ -6,13 +6,20 @@ from symbiont.bus.messages.allocation import Assignment
 from symbiont.bus.messages.base import Message, Record, Reply, Request, require
 from symbiont.bus.messages.planning import ContinuingSpan, EmtRowData, TaskTreeData
 
-DECISIONS = ("ignore", "reallocate", "replan")
-"""The human's answers to a suspected problem (3.2.1, 3.2.2)."""
+DECISIONS = ("ignore", "reallocate", "replan", "abort")
+"""The human's answers to a suspected problem (3.2.1, 3.2.2); ``abort``, beyond the report,
+stops the job (an interface that can get no answer: piped answers that ran out)."""
 
-CHECKS = ("precondition", "continuing", "add", "sensor")
+DECIDED_BY = ("human", "script", "system")
+"""Who answered: the human, a scenario's script, or the system itself when only one choice
+could act."""
+
+CHECKS = ("precondition", "continuing", "add", "sensor", "goal")
 """When the Monitor found a discrepancy: before, during or after the subtask (3.2.1); or
 ``sensor``: a condition failed on readings that no state of the cell explains, and
-``suspects`` are the sensors that disagree (``symbiont.monitoring.diagnosis``)."""
+``suspects`` are the sensors that disagree (``symbiont.monitoring.diagnosis``); or ``goal``:
+at the end of the plan, the goal does not hold (in the world model, or on the cell's
+inspection)."""
 
 
 class ExpectedReading(Record, frozen=True):
@@ -35,6 +42,32 @@ class SensorReading(Record, frozen=True):
 
     sensor: str
     value: Reading
+
+
+class SensorCheck(Record, frozen=True):
+    """One sensor in a question to the human: what it should read and what it read (3.2.1).
+
+    ``expected`` is its element of the set V closest to the readings, ``actual`` its reading
+    as text, ``agrees`` whether the two match.
+    """
+
+    sensor: str
+    expected: str
+    actual: str
+    agrees: bool
+
+
+class Choice(Record, frozen=True):
+    """One answer the human may give, and what it will do.
+
+    ``effect`` says it in a line; ``steps`` are the actions a replan would insert or plan
+    (a plan fix's, named in ``effect``); ``to_resource`` whom a reallocation moves it to.
+    """
+
+    decision: str
+    effect: str
+    steps: tuple[str, ...] = ()
+    to_resource: str = ""
 
 
 class Discrepancy(Message, frozen=True, kw_only=True):
@@ -78,24 +111,40 @@ class HumanDecisionRequested(Request, frozen=True, kw_only=True):
     """Automated Monitor -> human interface: is this a problem, and what to do (3.2.1)?
 
     ``problem`` describes the discrepancy, overrun or failure in a line; ``condition`` is the
-    condition that failed ("" for an overrun or a failure). Answered by HumanDecision.
+    condition that failed ("" for an overrun or a failure). The rest is what an interface
+    shows so the human can answer: the subtask's ``label`` (``8.1``) and ``name``, the
+    ``check`` that found it (``CHECKS``, or ``time``), each sensor's expected and actual
+    reading (``readings``), the elapsed and expected seconds, and ``choices``: each answer
+    that can act and what it will do. ``options`` are the choices' decisions; with one
+    option only, the system takes it (``HumanDecision.decided_by`` ``system``). Answered by
+    HumanDecision.
     """
 
     subtask_id: int
     resource: str
     problem: str
     condition: str = ""
-    options: tuple[str, ...] = DECISIONS
+    options: tuple[str, ...] = ("ignore", "reallocate", "replan")
+    label: str = ""
+    name: str = ""
+    check: str = ""
+    readings: tuple[SensorCheck, ...] = ()
+    elapsed_s: float = 0.0
+    expected_s: float = 0.0
+    choices: tuple[Choice, ...] = ()
 
 
 class HumanDecision(Reply, frozen=True, kw_only=True):
-    """Human interface -> Automated Monitor: ignore, reallocate or replan (3.2.1).
+    """Human interface -> Automated Monitor: ignore, reallocate or replan (3.2.1), or abort.
 
-    ``to_resource`` may name the resource for "reallocate" ("" lets the DTA choose).
+    ``to_resource`` may name the resource for "reallocate" ("" lets the DTA choose);
+    ``decided_by`` says who answered (``DECIDED_BY``); ``reason`` why, for "abort".
     """
 
     decision: str
     to_resource: str = ""
+    decided_by: str = "human"
+    reason: str = ""
 
     def __post_init__(self) -> None:
         Reply.__post_init__(self)
@@ -103,6 +152,40 @@ class HumanDecision(Reply, frozen=True, kw_only=True):
             self.decision in DECISIONS,
             f"HumanDecision.decision: expected one of {', '.join(DECISIONS)}, "
             f"found {self.decision!r}",
+        )
+        require(
+            self.decided_by in DECIDED_BY,
+            f"HumanDecision.decided_by: expected one of {', '.join(DECIDED_BY)}, "
+            f"found {self.decided_by!r}",
+        )
+
+
+class GoalCheckRequested(Request, frozen=True, kw_only=True):
+    """Executive -> Automated Monitor: the plan has run out; does the goal hold (3.2.1)?
+
+    The end of the plan is checked like any step: the Monitor answers GoalChecked, after
+    asking the human about a goal that does not hold.
+    """
+
+    job: str
+
+
+GOAL_VERDICTS = ("holds", "revised", "aborted")
+"""``holds``: the job is complete; ``revised``: a PlanRevised follows; ``aborted``: a
+JobAborted was sent."""
+
+
+class GoalChecked(Reply, frozen=True, kw_only=True):
+    """Automated Monitor -> executive: the end-of-plan check's verdict (``GOAL_VERDICTS``)."""
+
+    verdict: str
+
+    def __post_init__(self) -> None:
+        Reply.__post_init__(self)
+        require(
+            self.verdict in GOAL_VERDICTS,
+            f"GoalChecked.verdict: expected one of {', '.join(GOAL_VERDICTS)}, "
+            f"found {self.verdict!r}",
         )
 
 

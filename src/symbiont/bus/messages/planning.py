@@ -26,11 +26,23 @@ class ContinuingSpan(Record, frozen=True):
 
 
 class SubtaskData(Record, frozen=True):
-    """A subtask of the DTA task tree (2.3.8): its elemental actions, canonical strings."""
+    """A subtask of the DTA task tree (2.3.8): its elemental actions, canonical strings.
+
+    ``id`` is stable for the whole run; a subtask a recovery added has ``revision_of``, the
+    id of the subtask whose problem it answers, and is shown as ``label`` (``8.1``;
+    ``symbiont.execution.numbering``). An empty ``label`` is ``str(id)``.
+    """
 
     id: int
     name: str
     elements: tuple[str, ...]
+    revision_of: int | None = None
+    label: str = ""
+
+    @property
+    def shown(self) -> str:
+        """How every display names the subtask: ``8`` or ``8.1``."""
+        return self.label or str(self.id)
 
 
 class TaskTreeData(Record, frozen=True):
