@@ -8,6 +8,11 @@ their output compared: a ``...`` line stands for any number of lines, and timest
 durations in milliseconds and event-log names are masked, and runs of spaces compared as
 one (table widths follow the terminal). A command shown without output must succeed.
 ``runs/`` goes to a temporary folder so that nothing is left behind.
+
+A run with ``--external robot`` waits for a robot of its own process ("Connecting a real
+cell"): the test starts it, as the README says, with the adapter block that follows (``python
+examples/adapters/robot.py``), both on a free loopback port shown as the README's 7447, and
+compares what each of the two processes prints.
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ from conftest import REPO
 
 README = REPO / "README.md"
 _RUN = (".venv/bin/symbiont", "echo ")
+_ROBOT = "python examples/adapters/robot.py"  # the second process of an --external robot run
+_PORT = "tcp/127.0.0.1:7447"  # the README's endpoint; the test uses a free one in its place
 _BLOCK = re.compile(r"```console\n(.*?)```", re.S)
 _MASKS = (
     (re.compile(r"\d{8}T\d{6}Z-[\w.-]+\.jsonl"), "<LOG>"),
@@ -56,10 +63,17 @@ def sessions() -> list[tuple[int, str, list[str]]]:
                 expected.append(lines[i])
                 i += 1
             out.append((at, command, expected))
-            block_commands.append(command)
+            block_commands.append(command if not command.startswith(_ROBOT) else _ROBOT)
+        if block_commands == [_ROBOT] * len(block_commands):
+            continue  # kept: the robot of the --external run before it
         if any(not c.startswith(_RUN) for c in block_commands):
             out = out[: len(out) - len(block_commands)]  # needs set-up this test does not do
     return out
+
+
+def _robot_of(at: int) -> tuple[int, str, list[str]]:
+    """The adapter session that follows the --external run shown at line ``at``."""
+    return next(s for s in ALL if s[0] > at and s[1].startswith(_ROBOT))
 
 
 def _mask(line: str) -> str:
@@ -85,7 +99,8 @@ def matches(expected: list[str], actual: list[str]) -> bool:
     return at(0, 0)
 
 
-CASES = sessions()
+ALL = sessions()
+CASES = [c for c in ALL if not c[1].startswith(_ROBOT)]
 
 
 @pytest.mark.parametrize(
@@ -102,10 +117,13 @@ def test_readme_command_prints_what_the_readme_shows(
     if argv[3:4] == ["run"] and "--runs" not in argv:
         argv += ["--runs", str(tmp_path / "runs")]
     argv = [str(tmp_path / a[len("runs/") :]) if a.startswith("runs/") else a for a in argv]
-    done = subprocess.run(
-        argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
-        stdin=subprocess.DEVNULL,
-    )  # fmt: skip
+    if "--external" in argv:
+        done = _with_robot(line, argv)
+    else:
+        done = subprocess.run(
+            argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
+            stdin=subprocess.DEVNULL,
+        )  # fmt: skip
     if not expected:  # the README shows the command only: it must run
         assert done.returncode == 0, f"README line {line}: {command}\n{done.stdout}"
         return
@@ -115,3 +133,35 @@ def test_readme_command_prints_what_the_readme_shows(
         for x in shown
     ]
     assert matches(expected, shown), f"README line {line}: {command}\n" + "\n".join(shown)
+
+
+def _with_robot(line: int, argv: list[str]) -> subprocess.CompletedProcess[str]:
+    """The run and, once it waits, the adapter of the README's next block; the adapter's
+    output compared here, the run's returned (with the free port shown as the README's)."""
+    from symbiont.bus.zenoh import free_endpoint
+
+    endpoint = free_endpoint()
+    run = subprocess.Popen(
+        [*argv, "--listen", endpoint], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        text=True, cwd=REPO, stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    assert run.stdout is not None
+    head = [run.stdout.readline() for _ in range(2)]  # the second line: "waiting ... for robot"
+    at, command, expected = _robot_of(line)
+    robot_argv = [sys.executable, *shlex.split(command)[1:]]
+    robot_argv = [endpoint if a == _PORT else a for a in robot_argv]
+    try:
+        robot = subprocess.run(
+            robot_argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
+            stdin=subprocess.DEVNULL, timeout=600,
+        )  # fmt: skip
+        rest, _ = run.communicate(timeout=600)
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.communicate()
+    assert matches(expected, robot.stdout.splitlines()), (
+        f"README line {at}: {command}\n{robot.stdout}"
+    )
+    shown = ("".join(head) + rest).replace(endpoint, _PORT)
+    return subprocess.CompletedProcess(argv, run.returncode, shown)
