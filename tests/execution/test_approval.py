@@ -12,7 +12,9 @@ from rich.console import Console
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.messages import ApprovalRequested, Override
+from symbiont.execution.executive import MAX_APPROVAL_ROUNDS
 from symbiont.execution.run import run_job
+from symbiont.exitcodes import Outcome
 from symbiont.interface.terminal import allocation_table, parse_overrides, terminal_approver
 
 from conftest import REPO, load_example
@@ -98,3 +100,18 @@ def test_run_override_for_scripts(tmp_path: Path) -> None:
     assert bad.stderr.splitlines()[-1] == (
         "--override:1:1: no resource 'robto': expected one of human, robot"
     )
+
+
+def test_an_answer_that_revises_for_ever_ends_the_run_after_50_revisions() -> None:
+    asked: list[ApprovalRequested] = []
+
+    def approver(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:
+        asked.append(request)  # 3 to the other resource, every time: never as it stands
+        now = request.assignments[2].resource
+        return True, (Override(subtask_id=3, resource="robot" if now == "human" else "human"),)
+
+    s = run_job(JOB, RESOURCES, runs=None, approver=approver)
+    assert len(asked) == MAX_APPROVAL_ROUNDS == 50
+    assert s.outcome is Outcome.ABORTED
+    assert s.reason == "the allocation was not approved as it stands after 50 revisions"
+    assert not s.bars  # nothing was dispatched

@@ -156,8 +156,8 @@ class Executive:
         # 3.3: "once human approval is obtained"; overrides are shown revised and asked again
         overrides: dict[int, Override] = {}
         note = ""
-        for _ in range(MAX_APPROVAL_ROUNDS + 1):
-            if _ == MAX_APPROVAL_ROUNDS:  # an answer that changes the plan each time: no end
+        for revision in range(MAX_APPROVAL_ROUNDS + 1):
+            if revision == MAX_APPROVAL_ROUNDS:  # answers that revise for ever (decisions.md)
                 self.abort(
                     f"the allocation was not approved as it stands after"
                     f" {MAX_APPROVAL_ROUNDS} revisions"
