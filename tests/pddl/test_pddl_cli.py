@@ -20,7 +20,7 @@ def test_export_pddl_writes_three_files_and_one_line(
     out = capsys.readouterr().out.splitlines()
     assert out == [
         f"{tmp_path / 'domain.pddl'}, {tmp_path / 'problem.pddl'}, {tmp_path / 'names.json'}:"
-        " 268 ground actions, 7 predicates, 127 objects"
+        " 120 ground actions, 7 predicates, 70 objects"
     ]
     assert (tmp_path / "domain.pddl").read_text().startswith("(define (domain Cranfield")
 

@@ -10,7 +10,7 @@ import pytest
 from symbiont.job import load_job, override, read_job_file
 from symbiont.language.lexer import Source
 from symbiont.pddl.errors import PddlError
-from symbiont.pddl.export import export_pddl
+from symbiont.pddl.export import export_pddl, export_task
 from symbiont.pddl.files import read_names, write_pddl
 from symbiont.pddl.plans import read_plan
 from symbiont.planning.grounding import ground
@@ -42,12 +42,18 @@ def test_cranfield_export_names_and_goal() -> None:
     assert "(define (domain Cranfield-Benchmark-assembly)" in domain
     assert "(:goal (Assembled Benchmark))" in problem
     assert names.objects["Casing1-Hover_pos"] == "Casing1:Hover_pos"
-    # Jig_axis:Hover_pos and Jig_axis>Hover_pos are both names of the job: two PDDL names
-    assert names.objects["Jig_axis-Hover_pos"] == "Jig_axis:Hover_pos"
-    assert names.objects["Jig_axis-Hover_pos-2"] == "Jig_axis>Hover_pos"
+    assert names.objects["Jig_axis-Hover_pos"] == "Jig_axis>Hover_pos"
     assert names.predicates["At"] == ("At", 2)
     move = names.action("MOVE_ARM--CURR_LOC--CASING1-HOVER_POS")
     assert move is not None and str(move.header) == "Move_Arm(Curr_Loc,Casing1:Hover_pos)"
+
+
+def test_two_names_of_one_pddl_spelling_get_two_pddl_names() -> None:
+    # Jig_axis:Hover_pos and Jig_axis>Hover_pos are both names of the unpruned ground task
+    job = load_example("cranfield")
+    _, _, names = export_task(ground(job.problem, pruned=False), job.problem, job.name)
+    assert names.objects["Jig_axis-Hover_pos"] == "Jig_axis:Hover_pos"
+    assert names.objects["Jig_axis-Hover_pos-2"] == "Jig_axis>Hover_pos"
 
 
 def test_a_wildcard_delete_becomes_every_atom_it_matches() -> None:

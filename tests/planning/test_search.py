@@ -27,13 +27,15 @@ def test_cranfield_grounds_what_the_goal_may_need() -> None:
     for a in task.actions:
         kinds[a.step.name.name] = kinds.get(a.step.name.name, 0) + 1
     # the goal fixes what is Placed and Inserted; Release adds Handempty, which Grasp needs, so
-    # every name of the job's 55 that Find and Move_Arm can reach may be grasped and released
+    # every name of the job's 55 that Find and Move_Arm can reach may be grasped and released,
+    # but picking up what no goal needs and putting it down is a detour (planning/prune.py):
+    # the 17 parts are grasped, their 17 places and 17 holes found and moved to
     assert task.universe == 165 and not task.complete
     assert kinds == {
-        "Find": 68,
-        "Move_Arm": 72,
-        "Grasp": 55,
-        "Release": 55,
+        "Find": 34,
+        "Move_Arm": 34,
+        "Grasp": 17,
+        "Release": 17,
         "Place": 4,
         "Insert": 13,
         "Complete_Assembly": 1,
@@ -45,7 +47,7 @@ def test_wildcard_delete_removes_every_tracked_match() -> None:
     task = ground(load_example("cranfield").problem)
     move = next(a for a in task.actions if a.step.name.name == "Move_Arm")
     deleted = {str(task.atoms[i]) for i in move.delete}
-    assert len(deleted) == 72 and all(d.startswith("At(Hand,") for d in deleted)
+    assert len(deleted) == 34 and all(d.startswith("At(Hand,") for d in deleted)
 
 
 def test_typed_variables_range_over_their_objects() -> None:

@@ -20,6 +20,9 @@ The ground task has three passes, each sound over the universe:
 3. **Ground relevance**: the actions that add no condition the goal or a kept action needs are
    dropped. A precondition with ``-`` becomes one ground action per condition that can witness
    it; a DELETE condition with ``-`` deletes every tracked condition it matches (2.3.2).
+4. **Pruning** (``planning/prune.py``): actions that only make a detour through a fact mutually
+   exclusive with what they undo (``Grasp(x)`` then ``Release(x)`` of a part no goal needs), and
+   then what only they needed. Every plan of the task stays a plan without them.
 
 What is proved (``docs/decisions.md``): an action of the job whose parameters are terms of the
 universe and that some plan needs is in the ground task, so the ground task has a plan exactly
@@ -38,6 +41,7 @@ from dataclasses import dataclass
 from symbiont.errors import SymbiontError
 from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef, Wildcard
 from symbiont.planning.problem import PlanningProblem
+from symbiont.planning.prune import prune
 from symbiont.planning.steps import (
     PlanStep,
     UninstantiableError,
@@ -157,14 +161,19 @@ def ground(
     problem: PlanningProblem,
     max_atoms: int = 2_000_000,
     costs: dict[str, float] | None = None,
+    pruned: bool = True,
 ) -> GroundTask:
-    """The relevant, reachable ground task of ``problem`` over its universe."""
+    """The relevant, reachable ground task of ``problem`` over its universe.
+
+    ``pruned``: without the detours of ``planning/prune.py`` (no plan needs them).
+    """
     terms = universe(problem)
     unifier = Unifier(problem.types)
     uses = _relevant_uses(problem, terms, unifier, max_atoms)
     steps, skipped = _reachable_steps(problem, uses, terms, unifier, max_atoms)
     steps = _reachable(steps, problem.state)
-    return _number(problem, steps, tuple(skipped), costs or {}, terms)
+    task = _number(problem, steps, tuple(skipped), costs or {}, terms)
+    return prune(task) if pruned else task
 
 
 @dataclass(frozen=True, slots=True)
