@@ -18,6 +18,7 @@ Every field can be overridden (``JobInputs``), which is how the CLI's flags work
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -41,8 +42,15 @@ from symbiont.language.terms import ObjectTypes
 from symbiont.limits import MAX_SECONDS
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
-from symbiont.schema import unknown_name
 from symbiont.tomlfile import TomlFile, toml_kind
+
+
+def unknown_name(name: str, known: Mapping[str, object] | Iterable[str], what: str) -> str:
+    """``symbiont.schema.unknown_name``, imported when a name is wrong (start-up, issue 9)."""
+    from symbiont.schema import unknown_name as message
+
+    return message(name, known, what)
+
 
 JOB_FILE = "job.toml"
 _KEYS = {

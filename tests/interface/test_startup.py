@@ -58,7 +58,12 @@ def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) ->
         "import contextlib, io\nfrom symbiont.interface.cli import main\n"
         f"with contextlib.redirect_stdout(io.StringIO()):\n    assert main({argv!r}) == 0"
     )
-    assert not _heavy(_loaded(code))
+    loaded = _loaded(code)
+    assert not _heavy(loaded)
+    if argv[0] == "plan":  # nor another command's module, nor the schema's suggestions
+        others = ("allocate_command", "run_command", "capabilities_command", "bus_commands")
+        assert not {m for m in loaded if m.rsplit(".", 1)[-1] in others}
+        assert "symbiont.schema" not in loaded and "difflib" not in loaded
 
 
 @pytest.mark.parametrize("flag", ["--help", "--version"])

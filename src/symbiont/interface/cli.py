@@ -80,12 +80,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     ``COMMANDS`` that command alone; for anything else (``""`` for ``symbiont --help``) every
     command with its help line but no arguments, which is all the listing and the error for an
     unknown command need."""
-    from symbiont.interface.allocate_command import add_allocate_command
-    from symbiont.interface.bus_commands import add_schema_command, add_serve_command
-    from symbiont.interface.capabilities_command import add_capabilities_command
-    from symbiont.interface.log_command import add_log_command
-    from symbiont.interface.pddl_commands import add_export_command, add_import_command
-    from symbiont.interface.run_command import add_run_command
+    import importlib
 
     def wanted(name: str) -> bool:
         return command is None or command not in COMMANDS or command == name
@@ -199,18 +194,22 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             default="text",
             help="text, or one JSON object on standard output (warnings go to standard error)",
         )
-    added_by_their_modules: dict[str, Callable[..., None]] = {
-        "allocate": add_allocate_command,
-        "capabilities": add_capabilities_command,
-        "export-pddl": add_export_command,
-        "import-pddl": add_import_command,
-        "run": add_run_command,
-        "schema": add_schema_command,
-        "serve": add_serve_command,
-        "log": add_log_command,
+    # each module is imported only when its command is wanted (start-up, issue 9)
+    added_by_their_modules = {
+        "allocate": ("allocate_command", "add_allocate_command"),
+        "capabilities": ("capabilities_command", "add_capabilities_command"),
+        "export-pddl": ("pddl_commands", "add_export_command"),
+        "import-pddl": ("pddl_commands", "add_import_command"),
+        "run": ("run_command", "add_run_command"),
+        "schema": ("bus_commands", "add_schema_command"),
+        "serve": ("bus_commands", "add_serve_command"),
+        "log": ("log_command", "add_log_command"),
     }
-    for name, add in added_by_their_modules.items():
+    for name, (module, function) in added_by_their_modules.items():
         if wanted(name):
+            add: Callable[..., None] = getattr(
+                importlib.import_module(f"symbiont.interface.{module}"), function
+            )
             add(sub, arguments=arguments(name))
     return parser
 
