@@ -53,6 +53,9 @@ OURS = ("goalstack", "search", "optimal")
 IPC = Path("/work/shared/ipc")
 SECTIONS = ("cranfield", "ipc", "examples")
 OUTPUT = HERE / "results" / "planners.json"
+CHILD_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+"""Every process runs with bytecode caches written and used, as after an ordinary install
+(Fast Downward's translator has its caches from its install)."""
 
 
 @dataclass
@@ -67,12 +70,13 @@ class Run:
 
 
 def run_process(
-    cmd: Sequence[str], timeout: float, cwd: Path | None = None
+    cmd: Sequence[str], timeout: float, cwd: Path | None = None, stdout: Path | None = None
 ) -> tuple[int | None, float, float, str]:
-    """Exit status (None on timeout), wall seconds, peak RSS in MB, and stderr's last line."""
+    """Exit status (None on timeout), wall seconds, peak RSS in MB, and stderr's last line;
+    standard output goes to ``stdout`` if given."""
     start = time.perf_counter()
-    with tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, cwd=cwd)
+    with tempfile.TemporaryFile() as err, open(stdout or os.devnull, "wb") as out:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, cwd=cwd, env=CHILD_ENV)
         deadline = start + timeout
         status: int | None = None
         rusage = None
@@ -111,8 +115,8 @@ def plan_lines(path: Path) -> int | None:
 def run_ours(job: Path, planner: str, timeout: float, work: Path) -> Run:
     out = work / f"{planner}.json"
     cmd = [sys.executable, "-m", "symbiont", "plan", str(job), "--planner", planner]
-    cmd += ["--format", "json", "-o", str(out), "--time-limit", str(timeout)]
-    status, seconds, peak, last = run_process(cmd, timeout + 5)
+    cmd += ["--format", "json", "--time-limit", str(timeout)]  # the JSON on standard output
+    status, seconds, peak, last = run_process(cmd, timeout + 5, stdout=out)
     length = len(json.loads(out.read_text())["plan"]) if status == 0 and out.is_file() else None
     timed_out = status is None or "gave up after" in last  # our own --time-limit
     state = "solved" if length is not None else ("timeout" if timed_out else "failed")
@@ -218,27 +222,39 @@ def _median_run(runs: list[Run]) -> Run:
     return sorted(solved, key=lambda r: r.seconds)[len(solved) // 2]
 
 
-def pair_cranfield(sizes: Sequence[int], repeats: int, timeout: float, console: Console,
-                   work: Path) -> list[dict[str, Any]]:  # fmt: skip
-    """``search`` and FD lama-first at each Cranfield-N, alternately, ``repeats`` times each."""
+def pair_cranfield(sizes: Sequence[int], repeats: int, timeout: float, fd_timeout: float,
+                   console: Console, work: Path) -> list[dict[str, Any]]:  # fmt: skip
+    """``search`` and FD lama-first at each Cranfield-N, alternately, ``repeats`` times each
+    (FD once only where it does not finish within ``fd_timeout``: the bound is the same)."""
     pairs = []
     for n in sizes:
         job = cranfield_n.write_job(work / f"cranfield-{n}", n)
         domain, problem = export(job, work / f"cranfield-{n}")
         ours: list[Run] = []
         fd: list[Run] = []
+        load = os.getloadavg()
         for _ in range(repeats):
             ours.append(run_ours(job, "search", timeout, work))
-            fd.append(run_fd("fd-lama", domain, problem, ["--alias", "lama-first"], timeout, work))
+            if not fd or fd[-1].status != "timeout":
+                lama = ["--alias", "lama-first"]
+                fd.append(run_fd("fd-lama", domain, problem, lama, fd_timeout, work))
         a, b = _median_run(ours), _median_run(fd)
+        if a.status == "solved" and b.status == "timeout":
+            speedup, bound = b.seconds / a.seconds, ">"
+        elif a.status == b.status == "solved":
+            speedup, bound = b.seconds / a.seconds, ""
+        else:
+            speedup, bound = None, ""
         pair = {
             "instance": f"cranfield-{n}",
             "search": asdict(a),
             "fd_lama": asdict(b),
             "search_runs_s": [r.seconds for r in ours],
             "fd_runs_s": [r.seconds for r in fd],
-            "speedup": b.seconds / a.seconds if a.status == b.status == "solved" else None,
-            "no_longer": (a.length is not None and b.length is not None and a.length <= b.length),
+            "speedup": speedup,
+            "speedup_bound": bound,
+            "no_longer": a.length is not None and (b.length is None or a.length <= b.length),
+            "load_average": [load, os.getloadavg()],
         }
         console.print(
             f"cranfield-{n}: search {a.seconds:.2f} s ({a.length}), fd-lama {b.seconds:.2f} s"
@@ -287,6 +303,7 @@ def pair_ipc(tasks: list[tuple[str, Path, Path]], timeout: float, fd_timeout: fl
                 "ratio": ratio,
                 "ratio_bound": bound,
                 "same_length": ours.length is not None and ours.length == fd.length,
+                "load_average": os.getloadavg(),
             }
         )
         console.print(
@@ -298,14 +315,19 @@ def pair_ipc(tasks: list[tuple[str, Path, Path]], timeout: float, fd_timeout: fl
 
 def render_cranfield(console: Console, pairs: list[dict[str, Any]]) -> None:
     table = Table(title="search vs Fast Downward lama-first, whole process (median of repeats)")
-    for col in ("instance", "search s", "fd-lama s", "speed-up", "search len", "fd len", "≥ 5×"):
+    for col in ("instance", "search s", "fd-lama s", "speed-up", "search len", "fd len", "≥ 5×",
+                "load"):  # fmt: skip
         table.add_column(col, justify="left" if col == "instance" else "right", no_wrap=True)
     for p in pairs:
         a, b, x = p["search"], p["fd_lama"], p["speedup"]
+        bound = p.get("speedup_bound", "")
         met = "" if x is None else ("yes" if x >= 5 and p["no_longer"] else "NO")
+        fd = f"{b['seconds']:.3f}" if b["status"] == "solved" else f"> {b['seconds']:.0f}"
+        load = p.get("load_average", [[0.0]])[0][0]
         table.add_row(
-            p["instance"], f"{a['seconds']:.3f}", f"{b['seconds']:.3f}",
-            "" if x is None else f"{x:.2f}", str(a["length"]), str(b["length"]), met,
+            p["instance"], f"{a['seconds']:.3f}", fd,
+            "" if x is None else f"{bound}{x:.2f}", str(a["length"]), str(b["length"]), met,
+            f"{load:.2f}",
         )  # fmt: skip
     console.print(table)
 
@@ -355,10 +377,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     console = Console()
     record: dict[str, Any] = {"timeout_s": args.timeout, "fd_timeout_s": args.fd_timeout,
                               "quick": args.quick}  # fmt: skip
+    record["load_average_start"] = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         if "cranfield" in args.sections:
-            pairs = pair_cranfield(args.sizes, args.repeats, args.timeout, console, work)
+            pairs = pair_cranfield(args.sizes, args.repeats, args.timeout, args.fd_timeout,
+                                   console, work)  # fmt: skip
             render_cranfield(console, pairs)
             record["cranfield"] = pairs
         if "ipc" in args.sections and IPC.is_dir():
