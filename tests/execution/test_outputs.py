@@ -66,9 +66,12 @@ def test_the_timeline_from_the_log_is_the_runs(tmp_path: Path) -> None:
 def test_gantt_pngs_of_a_fault_free_and_a_drop_lever_run(tmp_path: Path) -> None:
     free = run_job(JOB, RESOURCES, runs=None)
     drawn = draw_gantt(free, tmp_path / "free.png")
-    assert (drawn.bars, drawn.marks) == (85, 0) and drawn.labels >= 40
+    assert (drawn.bars, drawn.marks) == (85, 0)
+    assert drawn.named == 85  # every bar named, alone or in a run of narrow ones ("4-5")
+    assert drawn.labels >= 60
     drawn = draw_gantt(drop_lever(tmp_path), tmp_path / "drop.png")
     assert (drawn.bars, drawn.marks) == (88, 4)  # 87 done and the interrupted attempt
+    assert drawn.named == 88
     assert (tmp_path / "drop.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -82,7 +85,8 @@ def test_gantt_of_a_500_subtask_job(tmp_path: Path) -> None:
     s = run_job(load_job(read_job_file(tmp_path)), RESOURCES, runs=None)
     drawn = draw_gantt(s, tmp_path / "big.png")
     assert drawn.bars == 500
-    assert 60 <= drawn.labels < 500  # thinned where they do not fit, never none
+    assert 60 <= drawn.labels < 500  # aggregated where they do not fit, never none
+    assert drawn.named >= 200 and drawn.named > drawn.labels  # runs ("33-36") name several
 
 
 def test_symbiont_log_prints_the_timeline_and_follows(tmp_path: Path) -> None:

@@ -3,9 +3,11 @@
 Drawn from the run's ``Timeline`` (``symbiont.execution.timeline``), the data model a live
 chart shares: one lane per resource with a bar per attempt, coloured by resource; attempts
 that failed, were interrupted or were redone are hatched, one still running has a dashed
-edge; each bar carries its subtask's number (``8``, ``8.1``) where it fits, and where it
-does not the numbers are thinned to every k-th so they never overlap (a 500-subtask job is
-drawn wider, up to 40 inches). Above the lanes, the incidents lane marks each fault,
+edge. Each bar carries its subtask's number (``8``, ``8.1``) inside where it fits; bars
+too narrow for theirs are aggregated, a run of touching ones labelled by its first and last
+(``33-36``) inside the run or, where that does not fit either, just above it, each label
+placed only where it overlaps none before it in its lane (a 500-subtask job is drawn wider,
+up to 40 inches). Above the lanes, the incidents lane marks each fault,
 detection, decision and recovery, with a faint line down through the lanes; handovers of
 the arm are short grey ticks between the lanes. A legend says all of it.
 """
@@ -26,17 +28,19 @@ MARKS = {  # kind: (marker, colour, label)
     "decision": ("o", "#1f77b4", "decision (human, script or system)"),
     "recovery": ("^", "#2ca02c", "recovery (plan revised)"),
 }
-_CHAR_PX = 6.5  # the width of a label character at fontsize 7, in pixels at 120 dpi
+_CHAR_PX = 7.5  # the width of a digit at fontsize 7 (DejaVu Sans: 0.64 em), in pixels at 120 dpi
 _DPI = 120
 
 
 @dataclass(frozen=True, slots=True)
 class GanttDrawn:
-    """What a chart shows: how many bars, labels and incident marks it drew."""
+    """What a chart shows: how many bars, labels and incident marks it drew, and how many
+    bars a label names (alone, or in a run's ``first-last``)."""
 
     bars: int
     labels: int
     marks: int
+    named: int
 
 
 def draw_gantt(summary: RunSummary, path: Path) -> GanttDrawn:
@@ -72,9 +76,7 @@ def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
     colours = plt.get_cmap("tab10")
     px_per_s = (width_in * _DPI * 0.85) / end
     colour_of = {r: colours(i % 10) for i, r in enumerate(lanes)}
-    step = _label_step(t, px_per_s)
-    labels = 0
-    for k, a in enumerate(t.attempts):
+    for a in t.attempts:
         y = lanes.index(a.resource) if a.resource in lanes else 0
         hatched = a.outcome in HATCHED
         ax.broken_barh(
@@ -87,12 +89,15 @@ def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
             hatch="////" if hatched else None,
             alpha=0.55 if hatched else 1.0,
         )
-        fits = _fits(a.label, a.end_s - a.start_s, px_per_s)
-        if (step == 1 and fits) or (step > 1 and k % step == 0):  # thinned: never overlapping
-            labels += 1
+    labels = named = 0
+    for lane in lanes:
+        for label in _lane_labels([a for a in t.attempts if a.resource == lane], px_per_s):
+            labels, named = labels + 1, named + label.covers
+            at = lanes.index(lane) + (0.38 if label.above else 0.0)
             ax.text(
-                (a.start_s + a.end_s) / 2, y, a.label, ha="center", va="center", fontsize=7,
-                color="white" if fits and not hatched else "black", clip_on=True,
+                label.x_s, at, label.text, ha="center", va="bottom" if label.above else "center",
+                fontsize=6.5 if label.above else 7, clip_on=True,
+                color="white" if not (label.above or label.hatched) else "black",
             )  # fmt: skip
     marks_y = len(lanes)
     for row, (kind, (marker, colour, _)) in enumerate(MARKS.items()):
@@ -115,7 +120,7 @@ def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
             ax.vlines(h.time_s, min(ys) + 0.35, max(ys) - 0.35, color="grey", lw=0.6)
     ax.set_yticks([*range(len(lanes)), marks_y], [*lanes, "incidents"])
     ax.set_ylim(-0.7, marks_y + 0.7)
-    ax.set_xlim(0, end * 1.01)
+    ax.set_xlim(-end * 0.005, end * 1.01)  # a mark at 0 s (a fault from the start) whole
     ax.set_xlabel("time (s)")
     ax.set_title(title, fontsize=9, loc="left")
     ax.grid(axis="x", alpha=0.3)
@@ -139,18 +144,57 @@ def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
     fig.tight_layout()
     fig.savefig(path, dpi=_DPI)
     plt.close(fig)
-    return GanttDrawn(len(t.attempts), labels, len(t.marks))
+    return GanttDrawn(len(t.attempts), labels, len(t.marks), named)
+
+
+@dataclass(frozen=True, slots=True)
+class _Label:
+    text: str
+    x_s: float
+    above: bool
+    hatched: bool
+    covers: int
+
+
+def _lane_labels(attempts: list[Any], px_per_s: float) -> list[_Label]:
+    """One lane's labels, left to right: inside a bar where the number fits; else one label
+    for each run of touching bars too narrow for theirs (``first-last``), inside the run if it
+    fits, above it if not, where it overlaps no label placed above before it."""
+    attempts = sorted(attempts, key=lambda a: a.start_s)
+    out: list[_Label] = []
+    right = -1e9  # the right edge (px) of the last label placed above the bars
+
+    def place(text: str, start_s: float, end_s: float, hatched: bool, covers: int) -> None:
+        nonlocal right
+        inside = _fits(text, end_s - start_s, px_per_s)
+        x = (start_s + end_s) / 2
+        half = (len(text) * _CHAR_PX + 2) / 2
+        if not inside:  # one inside its bar or run overlaps nothing: a lane's bars do not
+            if x * px_per_s - half < right + 3:
+                return  # it would overlap the label above before it
+            right = x * px_per_s + half
+        out.append(_Label(text, x, not inside, hatched and inside, covers))
+
+    run: list[Any] = []
+
+    def flush() -> None:
+        if run:
+            first, last = run[0].label, run[-1].label
+            text = first if len(run) == 1 else f"{first}-{last}"
+            place(text, run[0].start_s, run[-1].end_s, False, len(run))
+            run.clear()
+
+    for a in attempts:
+        if _fits(a.label, a.end_s - a.start_s, px_per_s):
+            flush()
+            place(a.label, a.start_s, a.end_s, a.outcome in HATCHED, 1)
+            continue
+        if run and (a.start_s - run[-1].end_s) * px_per_s > 2:  # not touching: a run ends
+            flush()
+        run.append(a)
+    flush()
+    return out
 
 
 def _fits(label: str, seconds: float, px_per_s: float) -> bool:
     return seconds * px_per_s >= len(label) * _CHAR_PX + 2
-
-
-def _label_step(t: Timeline, px_per_s: float) -> int:
-    """Label every k-th attempt: 1 when most labels fit, more when bars are narrow."""
-    if not t.attempts:
-        return 1
-    widths = sorted((a.end_s - a.start_s) * px_per_s for a in t.attempts)
-    median = widths[len(widths) // 2]
-    need = _CHAR_PX * 3 + 2
-    return 1 if median >= need else int(need // max(median, 0.5)) + 1
