@@ -94,6 +94,16 @@ def test_one_numbering_through_a_recovery(tmp_path: Path) -> None:
     assert s.label(86) == "8.1"
 
 
+def test_steps_keep_their_first_plan_numbers_after_a_recovery() -> None:
+    # the second drop's fix goes in before step 39, Find(Casing_1_top_left_hole>Hover_pos),
+    # as the first plan numbers it -- not by its place in the revised plan (32)
+    s = monitored(Scenario((DROP, Fault("drop", step=40)), ("replan", "replan")))
+    first, second = s.incidents
+    assert "inserted before step 11 Find(Jig_axis)" in first.recovery
+    assert "inserted before step 39 Find(Casing_1_top_left_hole>Hover_pos)" in second.recovery
+    assert s.completed
+
+
 def test_the_monitors_question_names_the_subtask_readings_and_choices(tmp_path: Path) -> None:
     s = monitored(read_scenario(DROP_LEVER), runs=tmp_path)
     assert s.log is not None

@@ -589,6 +589,7 @@ class AutomatedMonitor:
             self.fixes,
             planner=self.options.planner,
             check=kind,
+            step_names=self.numbering.step_names(self.subtasks),
         )
         self._previewed = (key, result) if preview else None
         return result

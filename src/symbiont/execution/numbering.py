@@ -25,12 +25,15 @@ class Numbering:
     next_id: int = 1
     revision_of: dict[int, int] = field(default_factory=dict)
     labels: dict[int, str] = field(default_factory=dict)
+    first_step: dict[int, int] = field(default_factory=dict)
+    """The first plan's subtasks: the 1-based plan step number of each one's first element."""
     _revisions: Counter[int] = field(default_factory=Counter)
 
     def start(self, tree: TaskTree) -> None:
         """The first plan's subtasks keep the task tree's own ids."""
         for s in tree.subtasks:
             self.labels.setdefault(s.id, str(s.id))
+            self.first_step.setdefault(s.id, s.first_step)
         self.next_id = max(self.next_id, max((s.id for s in tree.subtasks), default=0) + 1)
 
     def label(self, subtask_id: int) -> str:
@@ -42,6 +45,19 @@ class Numbering:
         while subtask_id in self.revision_of:
             subtask_id = self.revision_of[subtask_id]
         return subtask_id
+
+    def step_names(self, subtasks: Sequence[Subtask]) -> list[str]:
+        """How messages name each step of the plan made of ``subtasks``: a step of the first
+        plan by its number there (``step 12``, as scenario files place faults), one a recovery
+        added by its subtask (``subtask 8.1's``)."""
+        out = []
+        for s in subtasks:
+            first = self.first_step.get(s.id) if s.id not in self.revision_of else None
+            for j in range(len(s.elements)):
+                out.append(
+                    f"subtask {self.label(s.id)}'s" if first is None else f"step {first + j}"
+                )
+        return out
 
     def revise(self, remaining: Sequence[Subtask], tree: TaskTree, interrupted: int) -> TaskTree:
         """``tree``, a recovery's remainder of the job, numbered: the subtasks that are the

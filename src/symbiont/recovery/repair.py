@@ -107,6 +107,7 @@ def recover(
     *,
     check: ConditionCheck | None = None,
     max_redo: int | None = None,
+    step_names: Sequence[str] | None = None,
 ) -> Recovery:
     """Recover from a problem with execution at ``plan[interrupted]``.
 
@@ -119,6 +120,8 @@ def recover(
     ``fixes`` ``None`` is an empty P. ``planner`` and ``limits`` are for a complete replan.
     ``max_redo`` bounds how many steps before the interrupted one a kernel resumption may
     repeat (``None``: any); a kernel further back is not used, and the plan is made again.
+    ``step_names`` say how the reason names each step of ``plan`` (a run's stable numbering,
+    ``step 27`` or ``subtask 8.1's``); without them, by its 1-based place in ``plan``.
     """
     start = time.perf_counter()
     if not 0 <= interrupted <= len(plan):
@@ -146,12 +149,12 @@ def recover(
         for recognised in (fixes or PlanFixes()).recognise(violated, check, subtask, unifier):
             event = event or str(recognised.name)
             resume = interrupted
-            outcome = _try_fix(here, plan, resume, recognised)
+            outcome = _try_fix(here, plan, resume, recognised, step_names)
             if isinstance(outcome, str):
                 notes.append(outcome)
                 continue
             inserted, actions = outcome
-            where = _step(plan, resume)
+            where = _step(plan, resume, step_names)
             notes.append(
                 f"{recognised.name}: plan fix {', '.join(map(str, recognised.fix))}"
                 f" inserted before {where} replays to {problem.goal}"
@@ -167,7 +170,7 @@ def recover(
         and interrupted - resumption.index > max_redo
     ):
         notes.append(
-            f"the plan is valid again only from {_step(plan, resumption.index)},"
+            f"the plan is valid again only from {_step(plan, resumption.index, step_names)},"
             f" {interrupted - resumption.index} steps back (more than {max_redo})"
         )
         resumption = None
@@ -186,17 +189,20 @@ def recover(
                 if delta < 0
                 else "at the interrupted step"
             )
-            notes.append(f"the plan is still valid from {_step(plan, k)}: resuming there, {how}")
+            notes.append(
+                f"the plan is still valid from {_step(plan, k, step_names)}: resuming there, {how}"
+            )
         return done(RecoveryKind.KERNEL, resumption.steps, resume_at=k)
     chosen = PLANNERS.get(planner)
     if chosen is None:
         notes.append(f"no planner is named {planner!r} (known: {', '.join(PLANNERS)})")
         return done(RecoveryKind.FAILED, ())
-    repaired = _plan_to_kernel(here, plan, interrupted, chosen, limits)
+    repaired = _plan_to_kernel(here, plan, interrupted, chosen, limits, step_names)
     if not isinstance(repaired, str):
         made, rest = repaired
         notes.append(
-            f"{planner} planned {made} steps to the kernel of {_step(plan, interrupted)};"
+            f"{planner} planned {made} steps to the kernel of"
+            f" {_step(plan, interrupted, step_names)};"
             f" the plan goes on from there"
         )
         return done(RecoveryKind.REPLAN, rest)
@@ -219,6 +225,7 @@ def _try_fix(
     plan: Sequence[PlanStep],
     resume: int,
     recognised: RecognisedEvent,
+    step_names: Sequence[str] | None = None,
 ) -> tuple[tuple[PlanStep, ...], tuple[PlanStep, ...]] | str:
     """The fix's steps and the repaired remainder, or why the repair does not replay.
 
@@ -240,7 +247,7 @@ def _try_fix(
         return f"{name}: its plan fix does not replay: {v.reason}"
     rest = replay_suffix(here, v.final_state, plan, resume)
     if rest is None:
-        where = _step(plan, resume)
+        where = _step(plan, resume, step_names)
         return f"{name}: the plan does not replay from {where} after its plan fix"
     return v.steps, (*v.steps, *rest)
 
@@ -255,10 +262,11 @@ def _plan_to_kernel(
     k: int,
     chosen: Planner,
     limits: Limits | None,
+    step_names: Sequence[str] | None = None,
 ) -> tuple[int, tuple[PlanStep, ...]] | str:
     """A plan from the current world to K_k, then ``plan[k:]``, as it replays: the number of
     new steps and the whole remainder; or why there is none."""
-    where = _step(plan, k)
+    where = _step(plan, k, step_names)
     kernel = kernel_of(here, plan, k) if k < len(plan) else None
     if not kernel:
         return f"no kernel of {where} to plan to"
@@ -292,11 +300,12 @@ def _state(world: Set[Condition] | Sequence[Condition]) -> tuple[Condition, ...]
     return tuple(dict.fromkeys(world))
 
 
-def _step(plan: Sequence[PlanStep], k: int) -> str:
-    """How a reason names step ``k`` (0-based) of the old plan: by its 1-based number."""
+def _step(plan: Sequence[PlanStep], k: int, names: Sequence[str] | None = None) -> str:
+    """How a reason names step ``k`` (0-based) of the old plan: by ``names[k]``, else by its
+    1-based number."""
     if k >= len(plan):
         return "the end of the plan"
-    return f"step {k + 1} {plan[k].name}"
+    return f"{names[k] if names is not None else f'step {k + 1}'} {plan[k].name}"
 
 
 def _file(fixes: PlanFixes | None) -> str:
