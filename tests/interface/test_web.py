@@ -81,6 +81,42 @@ def _page(browser: Any, url: str, errors: bool = True) -> Any:
     return page
 
 
+_CONTROLS = """() => {
+  const all = [...document.querySelectorAll(
+    'a[href], button, input, select, textarea, summary, [tabindex]')];
+  const shown = all.filter(e => e.tabIndex >= 0 && !e.disabled
+    && e.getClientRects().length > 0 && getComputedStyle(e).visibility !== 'hidden');
+  shown.forEach((e, i) => { e.dataset.tabProbe = String(i); });
+  const clickable = [...document.querySelectorAll('*')].filter(e => e.onclick);
+  const mouseOnly = clickable.filter(e => e.tabIndex < 0 || e.disabled === undefined
+    && !e.matches('a[href], [tabindex]'));
+  return [shown.map(e => e.dataset.testid || e.id || e.tagName),
+          mouseOnly.map(e => e.dataset.testid || e.id || e.tagName)];
+}"""
+
+_FOCUSED = """() => { const e = document.activeElement;
+  return [e.dataset.tabProbe ?? null, e.dataset.testid || e.id || e.tagName,
+          getComputedStyle(e).outlineStyle]; }"""
+
+
+def _tab_round(page: Any) -> tuple[list[str], list[str], list[str]]:
+    """Tab once round the page from the top: (every control shown, those focus never reached,
+    those it reached with no visible focus ring). A click handler on something Tab cannot
+    reach (a clickable ``div``) fails at once."""
+    controls, mouse_only = page.evaluate(_CONTROLS)
+    assert mouse_only == [], f"clickable but not reachable by keyboard: {mouse_only}"
+    page.locator("body").focus()
+    reached: dict[int, str] = {}
+    for _ in range(len(controls) + 1):
+        page.keyboard.press("Tab")
+        probe, name, outline = page.evaluate(_FOCUSED)
+        if probe is not None:
+            reached.setdefault(int(probe), f"{name} ({outline})")
+    missed = [c for i, c in enumerate(controls) if i not in reached]
+    unringed = [r for r in reached.values() if r.endswith("(none)")]
+    return controls, missed, unringed
+
+
 def _tab_order(page: Any, presses: int) -> list[str]:
     """The test ids focus reaches pressing Tab from the top, and whether focus is visible."""
     page.locator("body").focus()
@@ -107,9 +143,11 @@ def test_drop_lever_driven_entirely_from_the_page(
     state = page.get_by_test_id("job-state")
     expect(state).to_have_text("awaiting approval")
     # every control can be reached with Tab, and shows where the focus is
-    order = _tab_order(page, 12)
-    assert order[:4] == ["override-1", "override-2", "override-3", "override-4"], order
-    assert not [o for o in order if "no outline" in o]
+    order = _tab_order(page, 4)
+    assert order == ["override-1", "override-2", "override-3", "override-4"], order
+    controls, missed, unringed = _tab_round(page)  # all 85 overrides, Approve, the rest
+    assert len(controls) > 85 and "approve" in controls, controls
+    assert missed == [] and unringed == [], (missed, unringed)
     override = page.get_by_test_id("override-2")  # Grasp(Casing1): to the other resource
     proposed = override.input_value()
     other = next(v for v in override.locator("option").evaluate_all("os => os.map(o => o.value)")
@@ -128,6 +166,8 @@ def test_drop_lever_driven_entirely_from_the_page(
     expect(state).to_have_text("waiting for the human")
     expect(page.locator("#question")).to_contain_text("Grasped(Lever)")
     expect(page.locator("#question")).to_contain_text("tactile")  # the readings
+    controls, missed, unringed = _tab_round(page)  # the choices can be reached by keyboard
+    assert "decision-replan" in controls and missed == [] and unringed == [], (missed, unringed)
     page.screenshot(path=tmp_path / "question.png")
     replan.click()
     # the revised plan is approved in the page too (3.3)
