@@ -433,13 +433,62 @@ def _focused_search(
     budget: Budget,
     cap: int,
 ) -> Outcome:
-    """A* with LM-cut in a small focus (the stage's cheapest plan); GBFS if it grows large."""
+    """A* with LM-cut in a small focus (the stage's cheapest plan); GBFS if it grows large.
+
+    Both search the focus alone, over the atoms its actions and the goals mention, numbered
+    anew (``_project``): a state, a heuristic's arrays and a step then cost the size of the
+    focus, not of the task (Cranfield-N: seven actions, not 7N).
+    """
+    actions, n, state, goal, guide = _project(actions, state, goal, guide)
     local = Budget(Limits(cap, budget.limits.max_depth, budget.limits.max_seconds), budget.start)
     outcome = astar(actions, n, state, goal, local, guide=guide)
     budget.expanded += local.expanded
     if outcome.limit and not budget.exceeded():
         return greedy(actions, n, state, goal, budget, guide)
     return outcome
+
+
+def _project(
+    actions: Sequence[GroundAction], state: State, goal: Goal, guide: Goal
+) -> tuple[list[GroundAction], int, State, Goal, Goal]:
+    """``actions``, ``state`` and the goals over the atoms the actions and goals mention only.
+
+    No other atom is required, added or tested, so the searches over the projection and over
+    the whole task expand the same states, and a path is the same action numbers in both.
+    """
+    number: dict[int, int] = {}
+    for a in actions:
+        for q in a.pre:
+            number.setdefault(q, len(number))
+        for q in a.add:
+            number.setdefault(q, len(number))
+    for alternative in (*goal, *guide):
+        for q in alternative:
+            number.setdefault(q, len(number))
+    deletes: dict[int, tuple[int, ...]] = {}  # actions share delete tuples (Move_Arm's)
+
+    def deleted(d: tuple[int, ...]) -> tuple[int, ...]:
+        hit = deletes.get(id(d))
+        if hit is None:
+            hit = deletes[id(d)] = tuple(number[q] for q in d if q in number)
+        return hit
+
+    local = [
+        GroundAction(
+            a.step,
+            tuple(number[q] for q in a.pre),
+            tuple(number[q] for q in a.add),
+            deleted(a.delete),
+            a.cost,
+        )
+        for a in actions
+    ]
+
+    def mapped(g: Goal) -> Goal:
+        return tuple(frozenset(number[q] for q in alternative) for alternative in g)
+
+    inside = frozenset(number[q] for q in state if q in number)
+    return local, len(number), inside, mapped(goal), mapped(guide)
 
 
 class OptimalPlanner:
