@@ -130,3 +130,19 @@ def test_check_reads_every_file_and_warns_about_unknown_conditions(tmp_path: Pat
     bad = symbiont("check", str(job))
     assert bad.returncode == 2
     assert bad.stderr.startswith(f"{job / 'resources.toml'}:1:")
+
+
+def test_a_reader_that_goes_away_is_not_an_error_message() -> None:
+    import subprocess
+    import sys
+
+    p = subprocess.Popen(
+        [sys.executable, "-m", "symbiont", "plan", CRANFIELD, "--emt", "--tree"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO,
+    )  # fmt: skip
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.close()  # as `| head -0` does: nothing read, the pipe closed
+    with p.stderr:
+        err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 3  # the environment: its output went away
+    assert err == ""  # no "symbiont:1:1: Broken pipe", no traceback

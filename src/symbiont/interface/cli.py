@@ -518,6 +518,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(e, file=sys.stderr)
         # bad input, unless the error says the environment failed (a full disk under the log)
         return ExitCode(getattr(e, "exit_status", ExitCode.BAD_INPUT))
+    except BrokenPipeError:  # the reader went away (``| head``): say nothing more to it
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no flush error at exit
+        return ExitCode.ENVIRONMENT
     except OSError as e:  # an output that cannot be written, a full disk: not the input's fault
         print(f"{e.filename or 'symbiont'}:1:1: {e.strerror}", file=sys.stderr)
         return ExitCode.ENVIRONMENT
