@@ -36,7 +36,8 @@ def test_an_override_is_shown_revised_and_asked_again() -> None:
     first, second = asked
     assert first.assignments[2].resource == "human"
     assert second.assignments[2].resource == "robot"
-    assert "revised with 3=robot" in second.note
+    assert second.note == "revised with 3=robot; the allocator also moved 2 to robot"
+    assert second.assignments[1].resource == "robot"  # 2 moved with it (a handover saved)
     assert second.expected_makespan_s != first.expected_makespan_s
     assert s.expected_makespan_s == second.expected_makespan_s  # not the stale first figure
     assert s.bars[2].resource == "robot"

@@ -180,6 +180,7 @@ class Executive:
             if not fresh:  # approved as it stands (overrides already applied are no change)
                 break
             overrides.update({o.subtask_id: o for o in fresh})
+            before = {a.subtask_id: a.resource for a in proposal.assignments}
             proposal = self.bus.request(
                 AllocationOverridden(
                     time_s=now, sender=EXECUTIVE, overrides=tuple(overrides.values())
@@ -187,10 +188,17 @@ class Executive:
             )
             assert isinstance(proposal, AllocationProposed)
             changed = ", ".join(f"{o.subtask_id}={o.resource}" for o in fresh)
+            asked = {o.subtask_id for o in fresh}
+            moved = [
+                f"{a.label or a.subtask_id} to {a.resource}"
+                for a in proposal.assignments
+                if a.subtask_id not in asked and before.get(a.subtask_id) != a.resource
+            ]  # the DTA re-allocates around an override (a handover saved): said, not silent
             note = (
                 f"not applied ({changed}): {proposal.refused}"
                 if proposal.refused
                 else f"revised with {changed}"
+                + (f"; the allocator also moved {', '.join(moved)}" if moved else "")
             )
             if proposal.refused:
                 for o in fresh:
