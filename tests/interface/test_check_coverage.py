@@ -100,7 +100,8 @@ def test_check_without_a_plan_still_lints_and_says_why_no_coverage(tmp_path: Pat
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert "goal Grasped(Lever) cannot be reached from the state" in lines[1]  # relaxed
-    assert lines[2].endswith("goal Grasped(Lever); 1 warning")
+    assert lines[1].startswith("--goal:1:1: warning: ")  # placed, and counted
+    assert lines[2].endswith("goal Grasped(Lever); 2 warnings")
     assert lines[4].startswith(
         "monitoring coverage not computed: no plan for Grasped(Lever) (goalstack): step 1:"
     )

@@ -371,16 +371,16 @@ def _check(args: argparse.Namespace) -> int:
     read = _read_other_files(job, args.scenario)
     reachable = relaxed_reachable(problem)
     if reachable is False:
-        print(
-            f"{job.inputs.goal_place[0] if job.inputs.goal_file is None else job.inputs.goal_file}:"
-            f" warning: the goal {problem.goal} cannot be reached from the state, not even with"
-            " every DELETE list ignored: no planner can find a plan",
-            file=out,
+        file, line, col = i.goal_place if i.goal_file is None else (str(i.goal_file), 1, 1)
+        names.append(
+            f"{file}:{line}:{col}: warning: the goal {problem.goal} cannot be reached from the"
+            " state, not even with every DELETE list ignored: no planner can find a plan"
         )
+        print(names[-1], file=out)
+    count = len(warnings) + len(names)
     summary = (
         f"{job.inputs.rules}: {len(problem.rules)} operator rules, {len(problem.state)} state"
-        f" conditions, goal {problem.goal}; {len(warnings) + len(names)} warning"
-        f"{'' if len(warnings) + len(names) == 1 else 's'}"
+        f" conditions, goal {problem.goal}; {count} warning{'' if count == 1 else 's'}"
     )
     if as_json:
         data = {
