@@ -1,13 +1,14 @@
 """The README's shown outputs are what its commands print (issue 10).
 
-Every ``console`` block is a session (one with a command other than these, some set-up
-this test does not do, is left out): ``$ `` lines are commands (a trailing ``\\`` continues
-one), the lines up to the next command their expected output. Commands that start with
-``.venv/bin/symbiont`` are run from the repository (``echo ... > FILE`` set-up lines too) and
-their output compared: a ``...`` line stands for any number of lines, and timestamps,
-durations in milliseconds and event-log names are masked, and runs of spaces compared as
-one (table widths follow the terminal). A command shown without output must succeed.
-``runs/`` goes to a temporary folder so that nothing is left behind.
+Every ``console`` block is a session, run in order: ``$ `` lines are commands (a trailing
+``\\`` continues one), the lines up to the next command their expected output. Commands that
+start with ``.venv/bin/symbiont`` are run from the repository and their output compared: a
+``...`` line stands for any number of lines, and timestamps, durations in milliseconds and
+event-log names are masked, and runs of spaces compared as one (table widths follow the
+terminal). A command shown without output must succeed. Set-up lines (``echo``, ``cp``,
+``sed``) are run by the shell. ``runs/`` and ``/tmp/`` go to a temporary folder (and are shown
+back as the README writes them), so that nothing is left behind and sessions run at once do
+not meet. A block with any other command is left out.
 
 A run with ``--external robot`` waits for a robot of its own process ("Connecting a real
 cell"): the test starts it, as the README says, with the adapter block that follows (``python
@@ -21,6 +22,7 @@ import re
 import shlex
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -28,7 +30,8 @@ import pytest
 from conftest import REPO
 
 README = REPO / "README.md"
-_RUN = (".venv/bin/symbiont", "echo ")
+_RUN = ".venv/bin/symbiont"
+_SETUP = ("echo ", "cp ", "sed ")
 _ROBOT = "python examples/adapters/robot.py"  # the second process of an --external robot run
 _PORT = "tcp/127.0.0.1:7447"  # the README's endpoint; the test uses a free one in its place
 _BLOCK = re.compile(r"```console\n(.*?)```", re.S)
@@ -39,14 +42,23 @@ _MASKS = (
 )
 
 
-def sessions() -> list[tuple[int, str, list[str]]]:
-    """(line in the README, command, expected output lines) of every command shown."""
+@dataclass(frozen=True, slots=True)
+class Shown:
+    """One command of the README and what it shows after it."""
+
+    line: int
+    command: str
+    expected: list[str]
+
+
+def blocks() -> list[list[Shown]]:
+    """Every ``console`` block, as its commands in order."""
     text = README.read_text(encoding="utf-8")
     out = []
     for block in _BLOCK.finditer(text):
         first = text.count("\n", 0, block.start()) + 2
         lines = block.group(1).splitlines()
-        block_commands: list[str] = []
+        shown: list[Shown] = []
         i = 0
         while i < len(lines):
             if not lines[i].startswith("$ "):
@@ -62,18 +74,20 @@ def sessions() -> list[tuple[int, str, list[str]]]:
             while i < len(lines) and not lines[i].startswith("$ "):
                 expected.append(lines[i])
                 i += 1
-            out.append((at, command, expected))
-            block_commands.append(command if not command.startswith(_ROBOT) else _ROBOT)
-        if block_commands == [_ROBOT] * len(block_commands):
-            continue  # kept: the robot of the --external run before it
-        if any(not c.startswith(_RUN) for c in block_commands):
-            out = out[: len(out) - len(block_commands)]  # needs set-up this test does not do
+            shown.append(Shown(at, command, expected))
+        out.append(shown)
     return out
 
 
-def _robot_of(at: int) -> tuple[int, str, list[str]]:
-    """The adapter session that follows the --external run shown at line ``at``."""
-    return next(s for s in ALL if s[0] > at and s[1].startswith(_ROBOT))
+ALL = blocks()
+SESSIONS = [
+    b for b in ALL if b and all(s.command.startswith((_RUN, *_SETUP)) for s in b)
+]  # the adapter's block is run with the --external run before it
+
+
+def _robot_of(at: int) -> Shown:
+    """The adapter command that follows the --external run shown at line ``at``."""
+    return next(s for b in ALL for s in b if s.line > at and s.command.startswith(_ROBOT))
 
 
 def _mask(line: str) -> str:
@@ -99,40 +113,39 @@ def matches(expected: list[str], actual: list[str]) -> bool:
     return at(0, 0)
 
 
-ALL = sessions()
-CASES = [c for c in ALL if not c[1].startswith(_ROBOT)]
+@pytest.mark.parametrize("session", SESSIONS, ids=[f"README:{b[0].line}" for b in SESSIONS])
+def test_readme_block_prints_what_the_readme_shows(session: list[Shown], tmp_path: Path) -> None:
+    runs, scratch = tmp_path / "runs", tmp_path / "tmp"
+    scratch.mkdir()
 
+    def here(text: str) -> str:  # the README's runs/ and /tmp/ in the temporary folder
+        return re.sub(r"(?<![\w/.])/tmp/", f"{scratch}/", text)
 
-@pytest.mark.parametrize(
-    ("line", "command", "expected"), CASES, ids=[f"README:{c[0]}" for c in CASES]
-)
-def test_readme_command_prints_what_the_readme_shows(
-    line: int, command: str, expected: list[str], tmp_path: Path
-) -> None:
-    if command.startswith("echo "):
-        subprocess.run(command, shell=True, check=True, cwd=REPO)  # noqa: S602 -- the README's own
-        return
-    argv = shlex.split(command)
-    argv = [sys.executable, "-m", "symbiont", *argv[1:]]
-    if argv[3:4] == ["run"] and "--runs" not in argv:
-        argv += ["--runs", str(tmp_path / "runs")]
-    argv = [str(tmp_path / a[len("runs/") :]) if a.startswith("runs/") else a for a in argv]
-    if "--external" in argv:
-        done = _with_robot(line, argv)
-    else:
-        done = subprocess.run(
-            argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
-            stdin=subprocess.DEVNULL,
-        )  # fmt: skip
-    if not expected:  # the README shows the command only: it must run
-        assert done.returncode == 0, f"README line {line}: {command}\n{done.stdout}"
-        return
-    shown = done.stdout.splitlines()
-    shown = [
-        x.replace(str(tmp_path / "runs") + "/", "runs/").replace(str(tmp_path) + "/", "runs/")
-        for x in shown
-    ]
-    assert matches(expected, shown), f"README line {line}: {command}\n" + "\n".join(shown)
+    def shown(text: str) -> str:  # and back, as the README writes them
+        return text.replace(f"{runs}/", "runs/").replace(f"{scratch}/", "/tmp/")
+
+    for s in session:
+        if s.command.startswith(_SETUP):
+            subprocess.run(here(s.command), shell=True, check=True, cwd=REPO)  # noqa: S602 -- the README's own
+            continue
+        argv = [here(a) for a in shlex.split(s.command)]
+        argv = [sys.executable, "-m", "symbiont", *argv[1:]]
+        if argv[3:4] == ["run"] and "--runs" not in argv:
+            argv += ["--runs", str(runs)]
+        argv = [str(runs / a[len("runs/") :]) if a.startswith("runs/") else a for a in argv]
+        if "--external" in argv:
+            done = _with_robot(s.line, argv)
+        else:
+            done = subprocess.run(
+                argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
+                stdin=subprocess.DEVNULL,
+            )  # fmt: skip
+        out = shown(done.stdout)
+        if not s.expected:  # the README shows the command only: it must run
+            assert done.returncode == 0, f"README line {s.line}: {s.command}\n{out}"
+            continue
+        lines = out.splitlines()
+        assert matches(s.expected, lines), f"README line {s.line}: {s.command}\n{out}"
 
 
 def _with_robot(line: int, argv: list[str]) -> subprocess.CompletedProcess[str]:
@@ -147,11 +160,11 @@ def _with_robot(line: int, argv: list[str]) -> subprocess.CompletedProcess[str]:
     )  # fmt: skip
     assert run.stdout is not None
     head = [run.stdout.readline() for _ in range(2)]  # the second line: "waiting ... for robot"
-    at, command, expected = _robot_of(line)
-    robot_argv = [sys.executable, *shlex.split(command)[1:]]
+    robot = _robot_of(line)
+    robot_argv = [sys.executable, *shlex.split(robot.command)[1:]]
     robot_argv = [endpoint if a == _PORT else a for a in robot_argv]
     try:
-        robot = subprocess.run(
+        served = subprocess.run(
             robot_argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
             stdin=subprocess.DEVNULL, timeout=600,
         )  # fmt: skip
@@ -160,8 +173,8 @@ def _with_robot(line: int, argv: list[str]) -> subprocess.CompletedProcess[str]:
         if run.poll() is None:
             run.kill()
             run.communicate()
-    assert matches(expected, robot.stdout.splitlines()), (
-        f"README line {at}: {command}\n{robot.stdout}"
+    assert matches(robot.expected, served.stdout.splitlines()), (
+        f"README line {robot.line}: {robot.command}\n{served.stdout}"
     )
     shown = ("".join(head) + rest).replace(endpoint, _PORT)
     return subprocess.CompletedProcess(argv, run.returncode, shown)
