@@ -211,7 +211,7 @@ def _renumber(task: GroundTask, actions: list[GroundAction]) -> GroundTask:
         task,
         atoms=tuple(task.atoms[q] for q in old),
         actions=tuple(
-            replace(a, pre=keep(a.pre), add=keep(a.add), delete=keep(a.delete)) for a in actions
+            type(a)(a.step, keep(a.pre), keep(a.add), keep(a.delete), a.cost) for a in actions
         ),
         init=frozenset(new[q] for q in task.init if q in new),
         goal=tuple(new[g] for g in task.goal),
