@@ -166,9 +166,15 @@ def test_drop_lever_driven_entirely_from_the_page(
     expect(state).to_have_text("waiting for the human")
     expect(page.locator("#question")).to_contain_text("Grasped(Lever)")
     expect(page.locator("#question")).to_contain_text("tactile")  # the readings
+    expect(page.locator("#question-readings")).to_contain_text("disagrees")  # not colour alone
+    shown_without_button = page.evaluate(
+        "() => [...document.querySelectorAll('#question li')]"
+        ".filter(li => li.querySelector('button').hidden && li.offsetParent !== null).length"
+    )
+    assert shown_without_button == 0  # only the choices that can act are offered (issue 10)
+    page.screenshot(path=tmp_path / "question.png")
     controls, missed, unringed = _tab_round(page)  # the choices can be reached by keyboard
     assert "decision-replan" in controls and missed == [] and unringed == [], (missed, unringed)
-    page.screenshot(path=tmp_path / "question.png")
     replan.click()
     # the revised plan is approved in the page too (3.3)
     expect(page.locator("#approval-note")).to_contain_text("the revised plan")
@@ -202,25 +208,47 @@ def test_drop_lever_driven_entirely_from_the_page(
 def test_a_person_performs_the_human_subtasks_at_the_page(
     browser: Any, web_run: Any, tmp_path: Path
 ) -> None:
+    """``--human web`` with the drop-lever scenario, driven entirely from the page: one
+    override and Approve, every human subtask's Done clicked by the person, one Failed that
+    the Monitor asks about (answered reallocate), the drop's question answered replan and the
+    revised plan approved; the job completes."""
     from playwright.sync_api import expect
 
-    run = web_run("--human", "web", "--realtime", "1000")
+    run = web_run("--human", "web", "--realtime", "1000", "--scenario", str(DROP_LEVER))
     page = _page(browser, run.url)
     state = page.get_by_test_id("job-state")
+    expect(state).to_have_text("awaiting approval")
+    # the carry of the Lever (subtask 8: steps 11-12, where the scenario drops it) to the
+    # robot: a person's subtask is what the person does, and no simulated drop befalls it
+    override = page.get_by_test_id("override-8")
+    assert override.input_value() == "human"
+    override.select_option("robot")
+    expect(page.locator("tr.overridden")).to_contain_text("Jig_axis")
     done: list[int] = []
     failed: list[int] = []
+    questions: list[str] = []
+    approvals = 0
     work = page.locator("#work")
-    for _ in range(2000):  # bounded by steps, not by time
+    for _ in range(3000):  # bounded by steps, not by time
         text = state.inner_text()
         if text in ("completed", "aborted"):
             break
         if page.get_by_test_id("approve").is_visible():
+            note = page.locator("#approval-note").inner_text()
             page.get_by_test_id("approve").click()
-            expect(page.get_by_test_id("approve")).to_be_hidden()
-        elif page.get_by_test_id("decision-reallocate").is_visible():
-            page.screenshot(path=tmp_path / "failed-question.png")
-            page.get_by_test_id("decision-reallocate").click()
-            expect(page.get_by_test_id("decision-reallocate")).to_be_hidden()
+            approvals += 1  # the override's revised allocation is asked again (issue 10)
+            page.wait_for_function(
+                "note => document.getElementById('approve').offsetParent === null"
+                " || document.getElementById('approval-note').innerText != note",
+                arg=note,
+            )
+        elif page.get_by_test_id("decision-replan").is_visible():
+            question = page.locator("#question").inner_text()
+            questions.append(question)
+            answer = "reallocate" if "failed on human" in question else "replan"
+            page.screenshot(path=tmp_path / f"question-{len(questions)}.png")
+            page.get_by_test_id(f"decision-{answer}").click()
+            expect(page.get_by_test_id(f"decision-{answer}")).to_be_hidden()
         elif work.is_visible():
             sid = int(page.get_by_test_id("human-done").get_attribute("data-subtask"))
             if not failed and done:
@@ -249,13 +277,19 @@ def test_a_person_performs_the_human_subtasks_at_the_page(
     assert len(done) > 40  # Cranfield gives the human some 50 subtasks
     (gave_up,) = [m for m in events if isinstance(m, SubtaskFailed)]
     assert [gave_up.subtask_id] == failed
-    (asked,) = [m for m in events if isinstance(m, HumanDecisionRequested)]
-    assert asked.problem.startswith(f"subtask {failed[0]} failed on human")
+    asked = [m for m in events if isinstance(m, HumanDecisionRequested)]
+    assert [m.problem.startswith(f"subtask {failed[0]} failed on human") for m in asked].count(
+        True
+    ) == 1
+    assert any("Grasped(Lever)" in q for q in questions), questions  # the drop, 3.3
+    assert len(asked) == len(questions) == 2
     redone = [m for m in events if isinstance(m, SubtaskCompleted) and m.subtask_id == failed[0]]
     assert [m.resource for m in redone] == ["robot"]  # reallocated
+    assert any(isinstance(m, PlanRevised) for m in events)  # the replan's plan fix
     actions = [(m.action, m.subtask_id) for m in events if isinstance(m, OperatorAction)]
     assert actions.count(("failed", failed[0])) == 1
     assert sum(1 for a, _ in actions if a == "done") == len(done)
+    assert [a for a, _ in actions].count("approve") == approvals >= 3  # override, as is, revised
 
 
 def test_a_second_browser_is_read_only_until_it_takes_control(

@@ -286,28 +286,44 @@ function renderQuestion() {
   const facts = $("question-facts"); facts.replaceChildren();
   const step = S.subtasks.find((s) => s.id === q.subtask_id);
   const add = (k, v) => { facts.append(el("dt", { text: k }), el("dd", { text: v })); };
-  add("during subtask", `${q.subtask_id}${step ? " " + step.elements.join(" + ") : ""} (${q.resource})`);
-  if (q.condition) add("condition", q.condition);
+  const name = q.name || (step ? step.elements.join(" + ") : "");
+  add("subtask", `${q.label || q.subtask_id}${name ? " " + name : ""} (${q.resource})`);
+  if (q.condition) add(q.check ? `${q.check} condition` : "condition", q.condition);
   add("at", `${fmt(q.time_s)} s`);
-  for (const [k, v] of Object.entries(q)) {   // whatever else the Monitor says (issue 10's fields)
-    if (["type", "time_s", "sender", "correlation_id", "subtask_id", "resource", "problem", "condition", "options"].includes(k)) continue;
-    if (v === "" || v === null || (Array.isArray(v) && !v.length)) continue;
-    add(k.replace(/_/g, " "), typeof v === "object" ? JSON.stringify(v) : String(v));
-  }
-  const d = S.discrepancy[q.subtask_id];
+  if (q.expected_s) add("time", `${fmt(q.elapsed_s || 0)} s of ${fmt(q.expected_s)} s expected`);
   const box = $("question-readings"); box.replaceChildren();
-  if (d && (!q.condition || d.condition === q.condition)) {
-    const t = el("table", {}, el("thead", {}, el("tr", {}, el("th", { text: "sensor" }), el("th", { text: "reading" }), el("th", { text: "valid readings (any one set)" }))));
+  const head = (...names) => el("thead", {}, el("tr", {}, ...names.map((n) => el("th", { text: n }))));
+  if (q.readings && q.readings.length) {   // the Monitor's own account (issue 10)
     const tb = el("tbody");
-    for (const r of d.actual) {
-      const valid = d.expected.map((set) => (set.find((e) => e.sensor === r.sensor) || { expected: "–" }).expected).join(" or ");
-      tb.append(el("tr", {}, el("td", { text: r.sensor }), el("td", { text: Array.isArray(r.value) ? r.value.join(", ") : String(r.value) }), el("td", { text: valid })));
+    for (const r of q.readings)
+      tb.append(el("tr", { class: r.agrees ? "" : "disagrees" }, el("td", { text: r.sensor }),
+        el("td", { text: r.expected }), el("td", { text: r.actual }),
+        el("td", { text: r.agrees ? "agrees" : "✗ disagrees" })));
+    box.append(el("p", { text: "Sensor readings:" }), el("table", {}, head("sensor", "expected", "actual", ""), tb));
+  } else {
+    const d = S.discrepancy[q.subtask_id];
+    if (d && (!q.condition || d.condition === q.condition)) {
+      const tb = el("tbody");
+      for (const r of d.actual) {
+        const valid = d.expected.map((set) => (set.find((e) => e.sensor === r.sensor) || { expected: "–" }).expected).join(" or ");
+        tb.append(el("tr", {}, el("td", { text: r.sensor }), el("td", { text: Array.isArray(r.value) ? r.value.join(", ") : String(r.value) }), el("td", { text: valid })));
+      }
+      box.append(el("p", { text: "Sensor readings:" }), el("table", {}, head("sensor", "reading", "valid readings (any one set)"), tb));
     }
-    t.append(tb); box.append(el("p", { text: "Sensor readings:" }), t);
   }
+  const offered = q.options || ["ignore", "reallocate", "replan"];
+  const said = Object.fromEntries((q.choices || []).map((c) => [c.decision, c]));
   for (const b of document.querySelectorAll("#question button")) {
+    const decision = b.dataset.decision;
     b.dataset.control = "1";
-    b.hidden = !(q.options || ["ignore", "reallocate", "replan"]).includes(b.dataset.decision);
+    b.hidden = !offered.includes(decision);
+    b.closest("li").hidden = b.hidden;   // a choice that cannot act is not shown (issue 10)
+    const c = said[decision], explain = $(`explain-${decision}`);
+    if (!explain.dataset.general) explain.dataset.general = explain.textContent;
+    let text = c ? c.effect : explain.dataset.general;
+    if (c && c.to_resource && !text.includes(c.to_resource)) text += ` (to ${c.to_resource})`;
+    if (c && c.steps && c.steps.length) text += `: ${c.steps.join(", ")}`;
+    explain.textContent = text;
   }
 }
 
