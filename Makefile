@@ -31,6 +31,7 @@ browser:
 
 soak: $(STAMP)
 	$(BIN)/python benchmarks/soak.py
+	$(BIN)/python benchmarks/journal_soak.py
 
 # differential planner tests at scale (issue 9): 20,000 report jobs, 300 imported PDDL tasks,
 # 200 through Fast Downward; then 10,000 mutated inputs through every command (issue 15):

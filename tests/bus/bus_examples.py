@@ -43,6 +43,8 @@ from symbiont.bus.messages import (
     PlanRevised,
     ReallocateRequested,
     ReplanRequested,
+    RunInterrupted,
+    RunResumed,
     RunStarted,
     SensorCheck,
     SensorReading,
@@ -319,4 +321,8 @@ EXAMPLES: tuple[Message, ...] = (
     JobCompleted(time_s=120.5, sender=EXECUTIVE, job="cranfield", makespan_s=120.5),
     JobAborted(time_s=120.5, sender=EXECUTIVE, job="cranfield", reason="the human stopped it"),
     ModuleStatus(time_s=55.0, sender=EXECUTIVE, module="robot", present=False),
+    RunInterrupted(time_s=130.0, sender=EXECUTIVE, job="cranfield", signal="SIGINT", subtask_id=12),
+    RunResumed(
+        time_s=130.0, sender=EXECUTIVE, job="cranfield", lines=212, subtask_id=12, finding="done"
+    ),
 )

@@ -58,12 +58,18 @@ def test_the_run_command_records_its_flags_and_the_scenario(tmp_path: Path) -> N
     header = from_json(log.read_text().splitlines()[0])
     assert isinstance(header, RunStarted)
     options = {o.name: o.value for o in header.options}
-    assert options["seed"] == "2" and options["scenario"] == scenario
+    # paths absolute, so that a journal resumes from any directory (issue 12)
+    assert options["seed"] == "2" and options["scenario"] == str(REPO / scenario)
+    assert files_absolute(header)
     assert options["approve"] == "true"
     assert header.monitored
     files = {f.role: f for f in header.files}
     digest = hashlib.sha256((REPO / scenario).read_bytes()).hexdigest()
     assert files["scenario"].sha256 == digest
+
+
+def files_absolute(header: RunStarted) -> bool:
+    return all(Path(f.path).is_absolute() for f in header.files)
 
 
 def test_a_header_written_before_a_field_existed_still_reads() -> None:

@@ -204,7 +204,7 @@ def test_a_run_stopped_by_a_signal_keeps_what_it_learned(
     finally:
         if p.poll() is None:
             p.kill()
-    assert p.returncode == -signal.SIGTERM
+    assert p.returncode == 128 + signal.SIGTERM  # stopped at a safe point (issue 12)
     kept = log.read_text().count('"observation"')
     assert 3 <= kept < 85
     shown = symbiont("capabilities", learning_job, "--format", "json")

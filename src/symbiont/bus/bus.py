@@ -172,6 +172,10 @@ class InProcessBus(Subscribers):
         self._answering: list[type[Request]] = []
         self._requests = 0
 
+    def queued(self) -> tuple[Message, ...]:
+        """The messages sent and not yet delivered, oldest first."""
+        return tuple(self._queue)
+
     @property
     def pending(self) -> int:
         """How many messages are queued and not yet delivered."""

@@ -32,6 +32,8 @@ class Clock(Protocol):
 class VirtualClock:
     """Time that moves only when told to: the simulator's clock, reproducible."""
 
+    virtual = True
+
     def __init__(self, start: float = 0.0) -> None:
         _check_time(start)
         self._now = float(start)
@@ -52,6 +54,8 @@ class RealClock:
 
     ``monotonic`` and ``sleep`` are the time sources, replaceable in tests.
     """
+
+    virtual = False
 
     def __init__(
         self,
@@ -133,3 +137,38 @@ class PacedClock(RealClock):
 def _check_time(t: float) -> None:
     if not math.isfinite(t):
         raise ClockError(f"a clock time must be a finite number of seconds, not {t!r}")
+
+
+class ReplayClock:
+    """A resumed run's clock: virtual while the journal is replayed, then virtual or real
+    (``go_live(speed)``) from where the journal left off."""
+
+    def __init__(self) -> None:
+        self._virtual = VirtualClock()
+        self._real: RealClock | None = None
+        self._offset = 0.0
+
+    @property
+    def virtual(self) -> bool:
+        return self._real is None
+
+    @property
+    def speed(self) -> float:
+        return self._real.speed if self._real is not None else 1.0
+
+    def go_live(self, speed: float | None) -> None:
+        """From now on keep real time at ``speed`` (``None``: stay virtual)."""
+        if speed is not None:
+            self._offset = self._virtual.now()
+            self._real = RealClock(speed)
+
+    def now(self) -> float:
+        if self._real is None:
+            return self._virtual.now()
+        return self._offset + self._real.now()
+
+    def advance_to(self, t: float) -> None:
+        if self._real is None:
+            self._virtual.advance_to(t)
+        else:
+            self._real.advance_to(t - self._offset)

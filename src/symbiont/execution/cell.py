@@ -75,6 +75,10 @@ class Scheduler:
     With an ``Inbox`` the run also takes what comes from outside: while a resource ``hold``s
     the run (a person performing a subtask), it waits for the inbox rather than ending, and
     it wakes for the inbox while it waits for the next timed event on the wall clock.
+
+    An event of the cell itself (``cell=True``: a resource finishing, a fault) is told
+    from the modules' timers: when the process that runs the modules dies, the cell goes
+    on (``run_cell``) and their timers die with it.
     """
 
     def __init__(self, clock: Clock, bus: Transport, inbox: Inbox | None = None) -> None:
@@ -82,16 +86,16 @@ class Scheduler:
         self.bus = bus
         self.inbox = inbox
         self.holds = 0
-        self._queue: list[tuple[float, int, Callable[[], None]]] = []
+        self._queue: list[tuple[float, int, bool, Callable[[], None]]] = []
         self._order = itertools.count()
         self.stopped = False
         self.deadline: float | None = None
         """Simulated time past which ``on_deadline`` is called, once (issue 15)."""
         self.on_deadline: Callable[[], None] = lambda: None
 
-    def at(self, t: float, callback: Callable[[], None]) -> None:
+    def at(self, t: float, callback: Callable[[], None], cell: bool = False) -> None:
         if not self.stopped:
-            heapq.heappush(self._queue, (t, next(self._order), callback))
+            heapq.heappush(self._queue, (t, next(self._order), cell, callback))
 
     def stop(self) -> None:
         """End the run: every event still waiting is dropped, no new one is kept, nothing
@@ -100,8 +104,8 @@ class Scheduler:
         self.holds = 0
         self._queue.clear()
 
-    def after(self, delay: float, callback: Callable[[], None]) -> None:
-        self.at(self.clock.now() + delay, callback)
+    def after(self, delay: float, callback: Callable[[], None], cell: bool = False) -> None:
+        self.at(self.clock.now() + delay, callback, cell)
 
     def hold(self) -> None:
         """Something outside the run will post to the inbox: do not end before it does."""
@@ -116,11 +120,11 @@ class Scheduler:
 
     def run_next(self) -> None:
         """Advance the clock to the next event and run it."""
-        t, _, callback = heapq.heappop(self._queue)
+        t, _, cell, callback = heapq.heappop(self._queue)
         if self.deadline is not None and t > self.deadline:
             self.clock.advance_to(max(self.deadline, self.clock.now()))
             self.deadline = None
-            heapq.heappush(self._queue, (t, next(self._order), callback))
+            heapq.heappush(self._queue, (t, next(self._order), cell, callback))
             self.on_deadline()
             return
         self.clock.advance_to(max(t, self.clock.now()))
@@ -133,8 +137,32 @@ class Scheduler:
             self.bus.run_until_idle()
         self.clock.advance_to(max(t, self.clock.now()))
 
-    def run(self, limit: int = 10_000_000, sync: Barrier | None = None) -> None:
-        """Deliver messages and run events until nothing is left to do.
+    def step(self, stop: Callable[[], bool] | None = None) -> bool:
+        """Run the next event (after waiting for its time); ``False`` when there is none.
+
+        With a real clock the wait is in slices of at most 0.1 s of wall time, and
+        ``stop()`` returning true ends it early (the event stays queued): a second Ctrl-C
+        does not wait for the subtask to end."""
+        if not self._queue:
+            return False
+        t = self._queue[0][0]
+        if stop is not None and not getattr(self.clock, "virtual", False):
+            speed = getattr(self.clock, "speed", 1.0)
+            while self.clock.now() < t:
+                if stop():
+                    return True
+                self.clock.advance_to(min(t, self.clock.now() + 0.1 * speed))
+        self.run_next()
+        return True
+
+    def run(
+        self,
+        limit: int = 10_000_000,
+        sync: Barrier | None = None,
+        stop: Callable[[], bool] | None = None,
+    ) -> None:
+        """Deliver messages and run events until nothing is left to do, or ``stop()``
+        (checked before each event, with the bus drained: a safe point).
 
         With ``sync`` (modules in other processes, ``symbiont.execution.sync``) the clock
         moves only past instants at which every process is quiescent, to the earliest next
@@ -142,14 +170,14 @@ class Scheduler:
         """
         for _ in range(limit):
             self.bus.run_until_idle()
-            if self.stopped:
+            if self.stopped or (stop is not None and stop()):
                 return
             if self.inbox is not None and self._from_outside():
                 continue
             if sync is None:
                 if not self._queue:
                     return
-                self.run_next()
+                self.step(stop)
                 continue
             if sync.over():
                 return
@@ -184,6 +212,16 @@ class Scheduler:
             return False
         callback()
         return True
+
+    def run_cell(self, until: float) -> None:
+        """The modules are gone: run the cell's own events due by ``until`` and drop the
+        modules' timers due by then (nothing of theirs runs while they are down)."""
+        while self._queue and self._queue[0][0] <= until:
+            t, _, cell, callback = heapq.heappop(self._queue)
+            if cell:
+                self.clock.advance_to(max(t, self.clock.now()))
+                callback()
+        self.clock.advance_to(max(until, self.clock.now()))
 
 
 class Barrier(Protocol):
@@ -224,6 +262,17 @@ class SimulatedWorld:
             self.true_state.remove(c)
         self.true_state.add(Condition("Handempty"))
         return str(held[0].args[0])
+
+
+@dataclass(frozen=True, slots=True)
+class Drawn:
+    """What a resource will do with the subtask it is doing: when it ends, and how."""
+
+    dispatch: Dispatch
+    end_s: float
+    seconds: float
+    success: bool
+    outcome: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -271,6 +320,7 @@ class SimulatedResource:
         self.on_done = on_done
         self.slowness = 1.0
         self.current: Dispatch | None = None
+        self.drawn: Drawn | None = None
         bus.subscribe(Dispatch, self.handle)
         bus.subscribe(SubtaskInterrupted, self.interrupt)
 
@@ -298,6 +348,7 @@ class SimulatedResource:
             outcome = "failure"
 
         self.current = d
+        self.drawn = Drawn(d, now + seconds, seconds, success, outcome)
 
         def done() -> None:
             if self.current is not d:
@@ -316,7 +367,20 @@ class SimulatedResource:
                 )
             )
 
-        self.scheduler.after(seconds, done)
+        self.scheduler.after(seconds, done, cell=True)
+
+    def finish_unreported(self) -> Drawn | None:
+        """The modules died while this resource was doing its subtask: it finishes it all
+        the same (its effects happen in the world at its drawn end), and its report is
+        lost. What it did, or ``None`` if it was doing nothing."""
+        drawn, d = self.drawn, self.current
+        if drawn is None or d is None or drawn.dispatch is not d:
+            return None
+        self.current = None  # its own report (the ``done`` event) is not sent
+        self.scheduler.run_cell(drawn.end_s)
+        if drawn.success:
+            self.on_done(d)
+        return drawn
 
 
 def action_name(action: str) -> str:

@@ -123,6 +123,7 @@ class Executive:
 
     def abort(self, reason: str) -> None:
         self.finished = True
+        self.in_flight = None
         self.bus.publish(
             JobAborted(time_s=self._now(), sender=EXECUTIVE, job=self.job.name, reason=reason)
         )
@@ -327,6 +328,7 @@ class Executive:
             return
         if message.subtask_id != self.subtasks[self.index].id:
             return  # a correction from the readings (3.2.3), not the end of a subtask
+        self.in_flight = None
         self.index += 1
         self.dispatch_next()
 
@@ -337,11 +339,18 @@ class Executive:
         """Carry on with the Monitor's remainder of the job (3.3)."""
         if self.finished:
             return
+        self.in_flight = None
         self.subtasks = message.task_tree.subtasks
         self.emt = message.emt
         self.assignments.update({a.subtask_id: a for a in message.assignments})
         self.index = 0
         self.world = WorldModel(self.world)
+        self.dispatch_next()
+
+    def redispatch(self) -> None:
+        """The subtask in flight was not done (found on resuming the run): send it again
+        (its attempt + 1)."""
+        self.in_flight = None
         self.dispatch_next()
 
     def finish(self) -> None:

@@ -35,7 +35,8 @@ def job_file_data(job: Job, extra: Iterable[tuple[str, Path]] = ()) -> tuple[Job
     seen: dict[str, Path] = {}
     for role, path in (*input_files(job.inputs), *extra):
         seen[role] = path  # an extra of the same role (``--resources``) replaces the job's
-    return tuple(JobFileData(role, str(p), sha256_of(p)) for role, p in seen.items())
+    # absolute: a journal resumes from any directory
+    return tuple(JobFileData(role, str(p.absolute()), sha256_of(p)) for role, p in seen.items())
 
 
 def run_started(
@@ -78,4 +79,6 @@ def _text(value: object) -> str:
         return ""
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, Path):
+        return str(value.absolute())  # a journal resumes from any directory
     return str(value)

@@ -824,6 +824,52 @@ class AutomatedMonitor:
         incident.recovery = f"tried again on {d.resource}"
         self._revise("retry", tree, self.steps[first:], (again,), incident)
 
+    def judge_unfinished(self, d: Dispatch) -> str:
+        """The subtask ``d`` was dispatched and not reported done when the run stopped: was
+        it done? From fresh readings (3.2.3): ``done`` when its ADD list evidently holds,
+        ``not done`` when it evidently does not and its preconditions evidently still do
+        (so it can be dispatched again), else ``cannot tell`` (the human is asked)."""
+        found = self._subtask(d.subtask_id)
+        if found is None:
+            return "cannot tell"
+        _, steps = found
+        expected = WorldModel(self.world)
+        done = self._took_effect(steps, expected)
+        added = [a for s in done for a in s.add_list if a in expected and self._monitorable(a)]
+        readings = self.sensors.read()
+        seen = [self._judge(a, readings) for a in added]
+        if seen and all(v is True for v in seen):
+            return "done"
+        before = [p for p in steps[0].preconditions if self._monitorable(p)] if steps else []
+        if (
+            any(v is False for v in seen)
+            and before
+            and all(self._judge(p, readings) is True for p in before)
+        ):
+            return "not done"
+        return "cannot tell"
+
+    def carry_on(self, d: Dispatch) -> None:
+        """The human says the interrupted subtask ``d`` was done after all: take its report."""
+        if self.running is not None and self.running.dispatch is d:
+            self.running.stopped = False
+
+    def stop_running(self, reason: str) -> None:
+        """Interrupt the subtask that runs, if any (a second Ctrl-C, 3.2.1)."""
+        run = self.running
+        if run is None or run.stopped:
+            return
+        run.stopped = True
+        self.bus.publish(
+            SubtaskInterrupted(
+                time_s=self.clock.now(),
+                sender=AUTOMATED_MONITOR,
+                subtask_id=run.subtask.id,
+                resource=run.dispatch.resource,
+                reason=reason,
+            )
+        )
+
     def completed(self, m: SubtaskCompleted) -> None:
         run = self.running
         if run is None or run.stopped or m.subtask_id != run.subtask.id:

@@ -1,10 +1,11 @@
 """One run of a job in the simulated cell: the modules wired on a bus, and what happened.
 
-``run_job`` builds an ``InProcessBus``, the Job Planner, the DTA, the human interface, the
-executive and one simulated resource per resource of the job, runs the discrete-event loop
-to the end of the job, and returns a ``RunSummary``. Every message goes to the event log
-(``runs/<time>-<job>.jsonl``), the record of the run; ``replay_world`` rebuilds the world
-model from a log.
+``run_job`` wires the Job Planner, the DTA, the human interface, the executive and one
+simulated resource per resource of the job on a bus (``symbiont.execution.wiring``), runs
+the discrete-event loop to the end of the job (``drive``), and returns a ``RunSummary``
+(``summarize``). Every message goes to the event log (``runs/<time>-<job>.jsonl``), the
+run's journal (``symbiont.bus.log``), from which ``symbiont.execution.resume`` continues a
+run that stopped; ``replay_world`` rebuilds the world model from a log.
 
 With a ``learner`` the run learns the resources' capabilities (3.1): each finished subtask
 is an ``Observation`` -- from the Automated Monitor when it runs, else from the
@@ -18,96 +19,69 @@ estimates the DTA sees, so that learning can be tested.
 from __future__ import annotations
 
 import os
-import random
 import socket
 import uuid
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
 from symbiont.allocation.exploration import Explorer
-from symbiont.allocation.learning import Learner, Observation, observation_of
-from symbiont.allocation.resources import Resource, Resources
-from symbiont.bus.bus import Bus, InProcessBus, Transport
+from symbiont.allocation.learning import Learner
+from symbiont.allocation.resources import Resources
+from symbiont.bus.bus import Transport
 from symbiont.bus.clock import Clock, VirtualClock
-from symbiont.bus.log import EventLog
+from symbiont.bus.log import DEFAULT_SYNC, EventLog, SyncPolicy
 from symbiont.bus.messages import (
     EXECUTIVE,
-    AllocationProposed,
-    ApprovalRequested,
     Dispatch,
     JobAborted,
     JobCompleted,
     Message,
-    PlanReady,
-    PlanRevised,
     ProcessData,
-    SubtaskCompleted,
+    RunInterrupted,
     SubtaskInterrupted,
-    SubtaskStarted,
     WorldModelUpdated,
 )
-from symbiont.errors import ResourcesError
-from symbiont.execution.cell import Inbox, Scheduler, SimulatedResource, SimulatedWorld
-from symbiont.execution.convert import conditions_from, patterns_from, tree_from_data
-from symbiont.execution.executive import Executive, ExecutiveOptions
+from symbiont.execution.cell import Inbox
+from symbiont.execution.convert import conditions_from, patterns_from
 from symbiont.execution.header import run_started
-from symbiont.execution.modules import (
-    AllocatorModule,
-    Approver,
-    Decider,
-    HumanInterface,
-    JobPlannerModule,
-    approve_all,
-)
-from symbiont.execution.monitor import AutomatedMonitor, Incident, MonitorOptions
+from symbiont.execution.modules import Approver, Decider, approve_all
+from symbiont.execution.monitor import Incident
 from symbiont.execution.person import PersonResource
-from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
-from symbiont.execution.timeline import Timeline, TimelineBuilder
+from symbiont.execution.scenario import FaultEvent
+from symbiont.execution.timeline import Timeline
+from symbiont.execution.wiring import (
+    MODULES,
+    TIME_BOUND,
+    Bar,
+    Monitoring,
+    Wiring,
+    resource_seeds,
+    wire,
+)
 from symbiont.exitcodes import Outcome
 from symbiont.job import Job
-from symbiont.monitoring.sensor_model import SensorModel
-from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
-from symbiont.planning.steps import apply_lists, deleted_by
+from symbiont.planning.steps import apply_lists
 from symbiont.planning.task_tree import TaskTree
 from symbiont.planning.unify import Unifier
 from symbiont.planning.world import WorldModel, satisfy
-from symbiont.recovery.fixes import PlanFixes
 
-MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
-"""The modules of a run that ``symbiont serve`` can also run alone, as they announce
-themselves (``monitor`` too, when the Automated Monitor watches the run)."""
-TIME_BOUND = 20.0
-"""A run ends when its simulated time passes this many times the expected makespan."""
-
-
-@dataclass(frozen=True, slots=True)
-class Bar:
-    """One subtask on the arm: who did it, from when to when (for the Gantt chart)."""
-
-    subtask_id: int
-    name: str
-    resource: str
-    start_s: float
-    end_s: float
-    expected_s: float
-    outcome: str
-
-
-@dataclass(frozen=True, slots=True)
-class Monitoring:
-    """What the Automated Monitor needs: the sensor model, the plan fixes, the options."""
-
-    model: SensorModel
-    fixes: PlanFixes | None = None
-    """The plan fixes; none: every replan is complete."""
-    options: MonitorOptions = MonitorOptions()
-    scenario: Scenario = Scenario()
-    watch: bool = True
-    """``False``: the scenario's faults are injected but no Monitor watches (``--no-monitor``
-    with ``--scenario``: what the faults do to an unmonitored cell)."""
+__all__ = [
+    "MODULES",
+    "TIME_BOUND",
+    "Bar",
+    "Interrupts",
+    "Monitoring",
+    "RunSummary",
+    "drive",
+    "interrupt_subtask",
+    "replay_world",
+    "resource_seeds",
+    "run_job",
+    "summarize",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -153,6 +127,8 @@ class RunSummary:
     """The task tree of the job's first plan."""
     learning: tuple[int, ...] = ()
     """The subtasks the first allocation gave to a resource to learn (exploration)."""
+    interrupted: str = ""
+    """The signal that stopped the run (``SIGINT``, ``SIGTERM``; outcome ``interrupted``)."""
 
     @property
     def completed(self) -> bool:
@@ -177,58 +153,18 @@ class RunSummary:
 
 
 @dataclass(slots=True)
-class _Recorder:
-    """Watches the bus: the bars of the Gantt chart and how the job ended."""
+class Interrupts:
+    """The signals a run was sent (SIGINT, SIGTERM), counted by the CLI's handlers.
 
-    names: dict[int, str] = field(default_factory=dict)
-    expected: dict[int, float] = field(default_factory=dict)
-    started: dict[int, tuple[str, float]] = field(default_factory=dict)
-    bars: list[Bar] = field(default_factory=list)
-    end: JobCompleted | JobAborted | None = None
+    The first stops the run at the next safe point (the running subtask finishes); the
+    second interrupts the running subtask through the Monitor and stops at once."""
+
     count: int = 0
-    expected_makespan_s: float = 0.0
-    tree: TaskTree | None = None
-    learning: tuple[int, ...] | None = None
-    numbers: dict[Message, int] = field(default_factory=dict)
-    """The message number of each SubtaskCompleted and SubtaskInterrupted not yet learned
-    from, by the message's value (a transport may deliver a decoded copy of what was sent)."""
+    signal: str = ""
 
-    labels: dict[int, str] = field(default_factory=dict)
-
-    def __call__(self, m: Message) -> None:
+    def received(self, name: str) -> None:
         self.count += 1
-        if isinstance(m, PlanReady | PlanRevised):
-            for s in m.task_tree.subtasks:
-                if s.label:
-                    self.labels[s.id] = s.label
-        if isinstance(m, SubtaskCompleted | SubtaskInterrupted):
-            self.numbers[m] = self.count
-        if isinstance(m, PlanReady) and self.tree is None:
-            self.tree = tree_from_data(m.task_tree)
-        if self.learning is None and isinstance(m, AllocationProposed):
-            self.learning = tuple(a.subtask_id for a in m.assignments if a.learning)
-        if isinstance(m, Dispatch):
-            self.names[m.subtask_id] = " + ".join(m.elements)
-            self.expected[m.subtask_id] = m.expected_s
-        elif isinstance(m, SubtaskStarted):
-            self.started[m.subtask_id] = (m.resource, m.time_s)
-        elif isinstance(m, SubtaskCompleted):
-            resource, start = self.started.pop(m.subtask_id)
-            self.bars.append(
-                Bar(
-                    m.subtask_id,
-                    self.names.get(m.subtask_id, ""),
-                    resource,
-                    start,
-                    m.time_s,
-                    self.expected.get(m.subtask_id, 0.0),
-                    m.outcome,
-                )
-            )
-        elif isinstance(m, JobCompleted | JobAborted) and self.end is None:
-            self.end = m
-        if isinstance(m, ApprovalRequested) and m.sender == EXECUTIVE:
-            self.expected_makespan_s = m.expected_makespan_s  # the last asked is executed
+        self.signal = self.signal or name
 
 
 def run_job(
@@ -256,6 +192,9 @@ def run_job(
     inbox: Inbox | None = None,
     people: Mapping[str, Callable[[PersonResource], None]] = {},  # noqa: B006 -- read only
     attach: Callable[[Transport], None] | None = None,
+    sync: SyncPolicy = DEFAULT_SYNC,
+    interrupts: Interrupts | None = None,
+    crash_after: int | None = None,
 ) -> RunSummary:
     """Plan, allocate, approve and execute ``job`` in the simulated cell.
 
@@ -267,176 +206,113 @@ def run_job(
     the run in its observations and its header (default: the event log's name, or a fresh
     one without a log). ``bus`` is the transport the modules talk on (an ``InProcessBus`` if
     none: a ``ZenohBus`` runs them all on Zenoh in this process, each announced by its module
-    name). ``external`` names resources of the cell that run in processes of their own
-    (``symbiont serve robot``) on that ``ZenohBus``: they are not simulated here, the clock
-    waits for them (``symbiont.execution.sync``) and dispatching stops while one is gone.
-    ``people`` names the resources a person performs (``PersonResource``, each passed to its
-    function to be told Done or Failed); ``inbox`` is how what they say reaches the run;
-    ``attach`` is given the run's bus first (a human interface that publishes on it)."""
-    clock = clock or VirtualClock()
-    watching = monitoring is not None and monitoring.watch
-    bus = bus if bus is not None else InProcessBus()
-    if attach is not None:
-        attach(bus)
-    hosted = (*MODULES, *(("monitor",) if watching else ()))
-    modules = tuple(m for m in hosted if m not in external)
-    announce = getattr(bus, "announce", None)
-    if announce is not None:
-        for module in modules:
-            announce(module)
-    recorder = _Recorder()
-    bus.add_sink(recorder)
-    timeline = TimelineBuilder()
-    bus.add_sink(timeline)
+    name); ``external``, ``people``, ``inbox`` and ``attach``: see ``wire``. The log is the
+    run's journal, under ``runs`` (none: no log), made durable as ``sync`` says;
+    ``interrupts`` counts the signals that stop it (``drive``); ``crash_after`` (tests)
+    raises ``SimulatedCrash`` once that many lines are written."""
     started = datetime.now(UTC)
-    log = EventLog.create(job.name, runs, started) if runs is not None else None
-    if log is not None:
-        bus.add_sink(log.write)
+    log = (
+        EventLog.create(job.name, runs, started, sync=sync, crash_after=crash_after)
+        if runs is not None
+        else None
+    )
     if run_id is None:
         run_id = log.path.stem if log is not None else f"run-{uuid.uuid4().hex[:12]}"
-    learn = None if learner is None else _learning(learner, recorder, run_id)
-    if truth is not None:
-        _same_resources(truth, resources)
-    if watch is not None:
-        bus.add_sink(watch)
-    header = run_started(
-        job,
-        seed=seed,
-        planner=planner,
-        policy=policy,
-        options=options,
-        files=files,
-        monitored=watching,
-        started=started,
-        time_s=clock.now(),
-        run_id=run_id,
-        transport=bus.describe(),
-        processes=(ProcessData(os.getpid(), modules, socket.gethostname()),),
-    )
-    bus.publish(header)
+    watching = monitoring is not None and monitoring.watch
 
-    def performed(m: SubtaskCompleted) -> None:
-        """A subtask an external resource did: its effects happen in the true world here."""
-        if m.resource in external and m.outcome != "failure":
-            dispatched = executive.in_flight
-            if dispatched is not None and dispatched.subtask_id == m.subtask_id:
-                perform(dispatched)
-
-    if external:
-        bus.subscribe(SubtaskCompleted, performed)  # first: the world changes, then it is seen
-    scheduler = Scheduler(clock, bus, inbox)
-    world = SimulatedWorld(job.problem.state)
-    unifier = Unifier(job.problem.types)
-    rng = random.Random(seed)
-    JobPlannerModule(bus, clock, job, limits or Limits())
-    # with a learner, the DTA allocates by what has been learned so far, this run included
-    AllocatorModule(bus, clock, learner.resources if learner else resources, policy, explorer)
-    decided_by = "human"
-    if decider is None and monitoring is not None and monitoring.watch:
-        decider, decided_by = ScriptedHuman(monitoring.scenario), "script"
-    HumanInterface(bus, clock, approver, decider, decided_by)
-    settings = ExecutiveOptions(planner, policy, resources.handover_s, watching, resources.names)
-    executive = Executive(bus, clock, scheduler, job, settings)
-    injector: FaultInjector | None = None
-    monitor: AutomatedMonitor | None = None
-    sensors: SimulatedSensors | None = None
-
-    def perform(d: Dispatch) -> None:
-        """A subtask succeeded in the cell: its effects happen in the true world."""
-        missed = injector is not None and injector.missed(d.subtask_id)
-        for pre, add, delete in _rows_of(executive, d.subtask_id):
-            if not all(_holds_true(p, world) for p in pre):
-                return  # the action cannot happen in this world (a dropped part is not placed)
-            adds = conditions_from(add, "EMT")
-            deletes = patterns_from(delete, "EMT")
-            if missed:  # the grasp closed on nothing: nothing is grasped, the hand stays empty
-                adds = tuple(a for a in adds if a.name != "Grasped")
-                deletes = tuple(x for x in deletes if x.name != "Handempty")
-            world.perform(deletes, adds)
-
-    cell = truth if truth is not None else resources
-    seeds = resource_seeds(cell, rng)
-    simulated = {
-        r.name: SimulatedResource(r, bus, scheduler, random.Random(seeds[r.name]), perform)
-        for r in cell
-        if r.name not in external and r.name not in people
-    }
-    for r in cell:
-        if r.name in people:
-            people[r.name](PersonResource(r, bus, scheduler, perform))
-    if monitoring is not None:
-        sensors = SimulatedSensors(
-            monitoring.model,
-            lambda: tuple(world.true_state),
-            random.Random(rng.random()),
+    def header(transport: Transport, modules: tuple[str, ...]) -> Message:
+        return run_started(
+            job,
+            seed=seed,
+            planner=planner,
+            policy=policy,
+            options=options,
+            files=files,
+            monitored=watching,
+            started=started,
+            time_s=(clock or VirtualClock()).now(),
+            run_id=run_id,
+            transport=transport.describe(),
+            processes=(ProcessData(os.getpid(), modules, socket.gethostname()),),
         )
-        injector = FaultInjector(
-            monitoring.scenario,
-            bus,
-            scheduler,
-            world,
-            sensors,
-            simulated,
-            random.Random(rng.random()),
-            actions=[r.name for r in job.problem.rules],
-        )
-    if monitoring is not None and sensors is not None and watching:
-        monitor = AutomatedMonitor(
-            bus, clock, scheduler, job, monitoring.model, sensors,
-            monitoring.fixes or PlanFixes(), monitoring.options, learn,
-            who_else=lambda elements, now_on: _who_else(resources, elements, now_on),
-            inspect=lambda goal: satisfy(world.true_state, goal, unifier, {}) is not None,
-        )  # fmt: skip
-    elif learn is not None:
-        _observe_completions(bus, learn)
-    sync = None
-    if external:
-        from symbiont.bus.zenoh import ZenohBus
-        from symbiont.execution.sync import ClockMaster
 
-        assert isinstance(bus, ZenohBus), "external modules need a networked bus"
-
-        def presence(module: str, alive: bool) -> None:
-            if module in external:
-                if alive:
-                    executive.module_back(module, (module,))
-                else:
-                    executive.module_lost(module)
-
-        bus.on_presence(presence)
-        sync = ClockMaster(bus, frozenset(external), lambda: recorder.end is not None)
-    # No run that cannot end (issue 15): an aborted job stops the simulation, whoever aborted
-    # it, and simulated (virtual) time is bounded by 20 times the first expected makespan.
-    bus.subscribe(JobAborted, lambda m: scheduler.stop())
-
-    virtual = isinstance(clock, VirtualClock)
-
-    def deadline(m: Message) -> None:
-        if not isinstance(m, AllocationProposed) or m.expected_makespan_s <= 0:
-            return
-        # on a real clock, time is the wall's: at a high speed, computing counts too
-        if scheduler.deadline is None and not scheduler.stopped and virtual:
-            scheduler.deadline = clock.now() + TIME_BOUND * m.expected_makespan_s
-            bound = TIME_BOUND * m.expected_makespan_s
-            scheduler.on_deadline = lambda: executive.abort(
-                f"simulated time passed {TIME_BOUND:g} times the expected makespan"
-                f" ({bound:.0f} s of {m.expected_makespan_s:.0f} s expected)"
-            )
-
-    bus.add_sink(deadline)  # a reply: sinks see it, subscribers do not
+    sinks = [s for s in (log.write if log else None, watch) if s is not None]
     try:
-        scheduler.after(0.0, executive.start)
-        scheduler.run(sync=sync)
+        w = wire(
+            job, resources, policy=policy, planner=planner, seed=seed, clock=clock,
+            approver=approver, sinks=sinks, limits=limits, monitoring=monitoring,
+            decider=decider, learner=learner, explorer=explorer, truth=truth, run_id=run_id,
+            bus=bus, external=external, inbox=inbox, people=people, attach=attach,
+            header=header,
+        )  # fmt: skip
+        w.scheduler.after(0.0, w.executive.start)
+        drive(w, interrupts or Interrupts(), log.write if log else None)
     finally:
         if log is not None:
             log.close()
+    return summarize(w, log.path if log is not None else None)
+
+
+def drive(w: Wiring, interrupts: Interrupts, write: Callable[[Message], None] | None) -> None:
+    """Run to the end of the job, or to the safe point a signal asks for: with one signal,
+    between subtasks; with two, at once, the running subtask interrupted (3.2.1). An
+    interrupted run's journal ends with a ``RunInterrupted`` record."""
+    executive = w.executive
+
+    def stop() -> bool:
+        if not interrupts.count or executive.finished:
+            return False
+        return interrupts.count >= 2 or executive.in_flight is None
+
+    w.scheduler.run(sync=w.sync, stop=stop)
+    if not stop():
+        return
+    d = executive.in_flight
+    w.interrupted = interrupts.signal or "SIGINT"
+    record = RunInterrupted(
+        time_s=w.clock.now(),
+        sender=EXECUTIVE,
+        job=w.job.name,
+        signal=w.interrupted,
+        subtask_id=d.subtask_id if d is not None else 0,
+    )
+    if write is not None:
+        write(record)
+    if d is not None:
+        interrupt_subtask(w, d, f"interrupted by {w.interrupted}")
+        w.bus.run_until_idle()
+
+
+def interrupt_subtask(w: Wiring, d: Dispatch, reason: str) -> None:
+    """Stop the subtask ``d`` now: through the Monitor, or the executive without one."""
+    if w.monitor is not None:
+        w.monitor.stop_running(reason)
+        return
+    w.bus.publish(
+        SubtaskInterrupted(
+            time_s=w.clock.now(), sender=EXECUTIVE, subtask_id=d.subtask_id,
+            resource=d.resource, reason=reason,
+        )
+    )  # fmt: skip
+
+
+def summarize(w: Wiring, log: Path | None) -> RunSummary:
+    """What the run did, from its modules and its simulated cell: how it ended (one
+    ``Outcome``), who did what, and where the world model and the cell disagree."""
+    job, monitoring, monitor, sensors = w.job, w.monitoring, w.monitor, w.sensors
+    executive, world, recorder, clock = w.executive, w.world, w.recorder, w.clock
+    injector, resources, seed, run_id = w.injector, w.resources, w.seed, w.run_id
     end = recorder.end
-    goal_reached = satisfy(world.true_state, job.problem.goal, unifier, {}) is not None
+    goal_reached = (
+        satisfy(world.true_state, job.problem.goal, Unifier(job.problem.types), {}) is not None
+    )
     outcome, reason = Outcome.ABORTED, end.reason if isinstance(end, JobAborted) else ""
     if isinstance(end, JobCompleted) and goal_reached:
         outcome = Outcome.COMPLETED
     elif isinstance(end, JobCompleted):  # unmonitored: nobody saw the faults
         reason = f"the goal {job.problem.goal} does not hold in the simulated cell (unmonitored)"
+    elif w.interrupted:
+        outcome, reason = Outcome.INTERRUPTED, f"interrupted by {w.interrupted}"
     elif end is None:
         reason = "the run ended without completing or aborting"  # a bug; the soak reports it
     disagreements: list[str] = []
@@ -469,7 +345,7 @@ def run_job(
         resources=resources.names,
         seed=seed,
         messages=recorder.count,
-        log=log.path if log is not None else None,
+        log=log,
         world_model=frozenset(str(c) for c in executive.world),
         true_world=world.conditions(),
         incidents=tuple(monitor.incidents) if monitor else (),
@@ -479,90 +355,13 @@ def run_job(
         set_aside=tuple(sorted(aside)),
         goal_reached=goal_reached,
         labels=tuple(sorted(recorder.labels.items())),
-        monitored=watching,
-        timeline=timeline.timeline(resources.names),
+        monitored=w.watching,
+        timeline=w.timeline.timeline(resources.names),
         run_id=run_id,
         task_tree=recorder.tree,
         learning=recorder.learning or (),
+        interrupted=w.interrupted,
     )
-
-
-def _learning(
-    learner: Learner, recorder: _Recorder, run_id: str
-) -> Callable[[Observation, Message], None]:
-    """What the run learns from: an observation read from ``message``, stamped with the run
-    id and the message's number."""
-
-    def learn(observation: Observation, message: Message) -> None:
-        number = recorder.numbers.pop(message, 0)
-        learner.observe(replace(observation, run=run_id, message=number))
-
-    return learn
-
-
-def _observe_completions(bus: Bus, learn: Callable[[Observation, Message], None]) -> None:
-    """Without the Automated Monitor, each completed subtask is observed as it reports."""
-    dispatched: dict[int, Dispatch] = {}
-
-    def dispatch(d: Dispatch) -> None:
-        dispatched[d.subtask_id] = d
-
-    def completed(m: SubtaskCompleted) -> None:
-        d = dispatched.pop(m.subtask_id, None)
-        if d is not None:
-            learn(observation_of(d, m), m)
-
-    bus.subscribe(Dispatch, dispatch)
-    bus.subscribe(SubtaskCompleted, completed)
-
-
-def _same_resources(truth: Resources, resources: Resources) -> None:
-    """The truth of a simulated cell is of the job's resources, no more, no fewer."""
-    if set(truth.names) != set(resources.names):
-        raise ResourcesError(
-            truth.source, 1, 1,
-            f"expected the resources of {resources.source} ({', '.join(resources.names)}),"
-            f" found {', '.join(truth.names)}",
-        )  # fmt: skip
-
-
-def resource_seeds(cell: Iterable[Resource], rng: random.Random) -> dict[str, float]:
-    """The seed of each simulated resource's draws, in the cell's order, from the run's rng.
-
-    ``symbiont serve robot`` draws the same seeds, so a resource in a process of its own
-    draws what it would have drawn in the run's process."""
-    return {r.name: rng.random() for r in cell}
-
-
-def _who_else(resources: Resources, elements: tuple[str, ...], now_on: str) -> tuple[str, ...]:
-    """The resources other than ``now_on`` that may do a subtask of these actions."""
-    names = {e.split("(", 1)[0] for e in elements}
-    out = []
-    for r in resources:
-        if r.name == now_on or names & r.cannot:
-            continue
-        if any(names & o.must for o in resources if o.name != r.name):
-            continue
-        out.append(r.name)
-    return tuple(out)
-
-
-def _rows_of(
-    executive: Executive, subtask_id: int
-) -> Iterable[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]]:
-    """The (PRECONDITIONS, ADD, DELETE) lists of a subtask's elements, from the current EMT."""
-    first = 0
-    for s in executive.subtasks:
-        if s.id == subtask_id:
-            rows = executive.emt[first : first + len(s.elements)]
-            return [(r.preconditions, r.add, r.delete) for r in rows]
-        first += len(s.elements)
-    return ()
-
-
-def _holds_true(text: str, world: SimulatedWorld) -> bool:
-    (p,) = patterns_from((text,), "EMT")
-    return bool(deleted_by(p, world.true_state))
 
 
 def replay_world(events: Iterable[Message]) -> frozenset[str]:

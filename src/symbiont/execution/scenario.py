@@ -221,6 +221,7 @@ class FaultInjector:
         self.world, self.sensors, self.rng = world, sensors, rng
         self.steps: dict[int, range] = {}
         self.running: int | None = None
+        self.dispatch: Dispatch | None = None
         self.misses: set[int] = set()
         self.events: list[FaultEvent] = []
         self._published = 0
@@ -275,6 +276,7 @@ class FaultInjector:
     def dispatched(self, d: Dispatch) -> None:
         self.publish()  # a slow resource, from the start
         self.running = d.subtask_id
+        self.dispatch = d
         for i, f in enumerate(self.scenario.faults):
             if f.kind in ("slow",) or not self._applies(i, f, d):
                 continue
@@ -291,7 +293,7 @@ class FaultInjector:
 
     def _drop_later(self, d: Dispatch, at: float) -> None:
         def drop() -> None:
-            if self.running != d.subtask_id:
+            if self.running != d.subtask_id or self.dispatch is not d:
                 return
             held = self.world.drop()
             if held is not None:
@@ -299,7 +301,7 @@ class FaultInjector:
                 self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
                 self.publish()
 
-        self.scheduler.after(max(0.0, at) * d.expected_s, drop)
+        self.scheduler.after(max(0.0, at) * d.expected_s, drop, cell=True)
 
     def _sensor_fault(self, f: Fault, subtask_id: int) -> None:
         now = self.scheduler.clock.now()

@@ -53,6 +53,8 @@ COMMANDS = (
     "export-pddl",
     "import-pddl",
     "run",
+    "resume",
+    "runs",
     "schema",
     "capabilities",
     "serve",
@@ -204,6 +206,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         "schema": ("bus_commands", "add_schema_command"),
         "serve": ("bus_commands", "add_serve_command"),
         "log": ("log_command", "add_log_command"),
+        "resume": ("resume_command", "add_resume_command"),
+        "runs": ("resume_command", "add_runs_command"),
     }
     for name, (module, function) in added_by_their_modules.items():
         if wanted(name):
@@ -498,6 +502,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from symbiont.interface.log_command import run_log
 
             return run_log(args)
+        if args.command in ("resume", "runs"):
+            from symbiont.interface.resume_command import run_resume, run_runs
+
+            return (run_resume if args.command == "resume" else run_runs)(args)
         if args.command == "schema":
             from symbiont.interface.bus_commands import run_schema
 

@@ -6,6 +6,7 @@
                      [--web [--host H] [--port N] [--token T] [--human {sim,web}]]
                      [--learn FILE] [--no-learning] [--force] [--explore BUDGET] [--truth F]
                      [--bus {in-process,zenoh}] [--cell NAME] [--listen EP] [--connect EP]
+                     [--sync {dispatch,every,batch:MS,none}]
 
 Without ``--approve`` the allocation is shown and the human is asked in the terminal; with
 no terminal to ask, ``--approve`` is required. The Automated Monitor's questions (3.2.1:
@@ -27,8 +28,13 @@ allocation under the truth.
 ``--web`` makes a web page the human interface (``symbiont.interface.web``): it approves,
 answers the Monitor (``--decide web``, the default with ``--web``) and, with ``--human
 web``, performs the human's subtasks (Done / Failed), on the wall clock with the simulated
-resources ``--realtime`` times fast. Exit 0 when the job completes, 1 when it is aborted, 2 on bad
-input.
+resources ``--realtime`` times fast.
+
+The event log is the run's journal (``--sync``: when it is made durable). Ctrl-C or SIGTERM
+stops the run at the next safe point, a second one interrupts the running subtask
+(``symbiont.interface.interrupts``); ``symbiont resume`` continues it. Exit 0 when the job
+completes, 1 when it is aborted, 2 on bad input, 3 when the journal or an output cannot be
+written, 130/143 when interrupted.
 """
 
 from __future__ import annotations
@@ -152,6 +158,9 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         metavar="FILE",
         help="a resources file of the simulated human's and robot's true capabilities",
     )
+    from symbiont.interface.interrupts import add_sync_argument
+
+    add_sync_argument(p)
 
 
 def run_run(args: argparse.Namespace) -> int:
@@ -168,11 +177,13 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
 
     from symbiont.allocation.resources import read_resources
     from symbiont.bus.clock import RealClock, VirtualClock
+    from symbiont.bus.errors import JournalWriteError
     from symbiont.errors import JobFileError
     from symbiont.execution.modules import approve_all
-    from symbiont.execution.run import run_job
+    from symbiont.execution.run import Interrupts, run_job
     from symbiont.exitcodes import ExitCode
     from symbiont.interface.capabilities_command import open_learned, say_capabilities
+    from symbiont.interface.interrupts import journal_failed, signals_to
     from symbiont.interface.terminal import Progress, terminal_approver
 
     job = job_from_args(args)
@@ -260,37 +271,72 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     if external and not wait_for_modules(bus, external, args.wait, job.name):
         bus.close()
         return ExitCode.ENVIRONMENT
-    try:
-        with progress, bus:
-            summary = run_job(
-                job,
-                resources,
-                policy=args.policy,
-                planner=args.planner,
-                seed=args.seed,
-                clock=clock,
-                approver=approver,
-                runs=args.runs,
-                watch=progress.watch,
-                monitoring=monitoring,
-                decider=decider,
-                options=_options(args),
-                files=_files(args, path, state),
-                learner=learner,
-                explorer=explorer,
-                truth=truth,
-                bus=bus,
-                external=external,
-                inbox=web.inbox if web is not None else None,
-                people={"human": web.human.perform_by} if web and args.human == "web" else {},
-                attach=web.human.attach if web is not None else None,
-            )
-    finally:
-        if state is not None:  # what a run learned is in the log already; the summary of it
-            from symbiont.allocation.learning_store import rewrite_summary
-            from symbiont.allocation.learning_summary import format_summary
+    interrupts = Interrupts()
+    with signals_to(interrupts):  # to the end: a late Ctrl-C does not cut the saves short
+        try:
+            with progress, bus:
+                summary = run_job(
+                    job,
+                    resources,
+                    policy=args.policy,
+                    planner=args.planner,
+                    seed=args.seed,
+                    clock=clock,
+                    approver=approver,
+                    runs=args.runs,
+                    watch=progress.watch,
+                    monitoring=monitoring,
+                    decider=decider,
+                    options=_options(args),
+                    files=_files(args, path, state),
+                    learner=learner,
+                    explorer=explorer,
+                    truth=truth,
+                    bus=bus,
+                    external=external,
+                    inbox=web.inbox if web is not None else None,
+                    people={"human": web.human.perform_by} if web and args.human == "web" else {},
+                    attach=web.human.attach if web is not None else None,
+                    sync=args.sync,
+                    interrupts=interrupts,
+                )
+        except JournalWriteError as e:
+            return journal_failed(e)
+        finally:
+            state = save_learning(state, resources)
+        status = finish_run(args, console, summary, learner, state, explorer, truth)
+    if web is not None:
+        _web_finish(args, web, summary, learner, console)
+    return status
 
-            state = rewrite_summary(state, resources, format_summary)
+
+def save_learning(state: Any, resources: Any) -> Any:
+    """What a run learned is in the observation log already; rewrite its summary."""
+    if state is None:
+        return None
+    from symbiont.allocation.learning_store import rewrite_summary
+    from symbiont.allocation.learning_summary import format_summary
+
+    return rewrite_summary(state, resources, format_summary)
+
+
+def finish_run(
+    args: argparse.Namespace,
+    console: Console,
+    summary: RunSummary,
+    learner: Any,
+    state: Any,
+    explorer: Any = None,
+    truth: Any = None,
+) -> int:
+    """Print the summary and what was learned, draw and write what was asked (``run`` and
+    ``resume``); the exit status."""
+    import json
+
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.interrupts import interrupted_line
+
+    to_stdout = args.format == "json" or str(args.report) == "-"
     _print_summary(console, summary)
     if explorer is not None and explorer.last is not None:
         e = explorer.last
@@ -309,23 +355,40 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
             f"regret under the truth ({args.truth}): the exploiting allocation's expected"
             f" makespan {r.makespan_s:.1f} s vs {r.best_s:.1f} s best, {r.fraction:.1%}"
         )
+    failed = False  # an output that cannot be written is named; the outcome was said first
     if args.gantt:
         from symbiont.interface.gantt import draw_gantt
 
-        draw_gantt(summary, args.gantt)
-        console.print(f"Gantt chart: {args.gantt}")
-    import json
-
+        if _output(lambda: draw_gantt(summary, args.gantt), args.gantt, "Gantt chart"):
+            console.print(f"Gantt chart: {args.gantt}")
+        else:
+            failed = True
     report = json.dumps(report_json(summary), indent=1) + "\n"
     if args.report is not None and str(args.report) != "-":
-        args.report.write_text(report)
-        console.print(f"report: {args.report}")
+        if _output(lambda: args.report.write_text(report), args.report, "report"):
+            console.print(f"report: {args.report}")
+        else:
+            failed = True
     if to_stdout:
         sys.stdout.write(report)
-    status = ExitCode.OK if summary.completed else ExitCode.ABORTED
-    if web is not None:
-        _web_finish(args, web, summary, learner, console)
-    return status
+    if failed and not summary.interrupted:
+        return ExitCode.ENVIRONMENT
+    if summary.interrupted:
+        import signal
+
+        print(interrupted_line(summary.interrupted, summary.log), file=sys.stderr)
+        return summary.outcome.exit_code(getattr(signal, summary.interrupted, signal.SIGINT))
+    return ExitCode.OK if summary.completed else ExitCode.ABORTED
+
+
+def _output(write: Any, path: Path, what: str) -> bool:
+    """Write an output; if it cannot be written (a full disk), say which file and why."""
+    try:
+        write()
+    except OSError as e:
+        print(f"{path}: cannot write the {what}: {e.strerror or e}", file=sys.stderr)
+        return False
+    return True
 
 
 def _web_flags_wrong(args: argparse.Namespace, resources: tuple[str, ...]) -> str:
@@ -516,7 +579,9 @@ def scripted_overrides(text: tuple[str, ...]) -> Any:
 def _print_summary(console: Console, s: RunSummary) -> None:
     from rich.table import Table
 
-    state = "completed" if s.completed else f"aborted: {s.reason}"
+    state = "completed" if s.completed else f"{s.outcome.value}: {s.reason}"
+    if s.interrupted:
+        state = f"interrupted by {s.interrupted}"
     console.print(f"{s.job}: {state}")
     table = Table(show_header=True, title_justify="left")
     for col in ("resource", "subtasks", "busy s"):
@@ -532,16 +597,9 @@ def _print_summary(console: Console, s: RunSummary) -> None:
     for line in incident_lines(s):
         console.print(line)
     if s.log is not None:
-        console.print(f"event log: {_shown(s.log)}")
+        from symbiont.interface.interrupts import shown
 
-
-def _shown(path: Path) -> Path:
-    """A path as the user would write it: relative to the current folder when inside it (the
-    journal keeps it absolute, so that it can be found from anywhere)."""
-    try:
-        return path.relative_to(Path.cwd())
-    except ValueError:
-        return path
+        console.print(f"event log: {shown(s.log)}")
 
 
 def incident_lines(s: RunSummary) -> list[str]:

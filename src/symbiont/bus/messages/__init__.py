@@ -115,6 +115,7 @@ from symbiont.bus.messages.monitoring import (
     DECIDED_BY,
     DECISIONS,
     GOAL_VERDICTS,
+    RESUME_DECISIONS,
     Choice,
     Discrepancy,
     ExpectedReading,
@@ -139,7 +140,14 @@ from symbiont.bus.messages.planning import (
     SubtaskData,
     TaskTreeData,
 )
-from symbiont.bus.messages.run import JobFileData, OptionData, ProcessData, RunStarted
+from symbiont.bus.messages.run import (
+    JobFileData,
+    OptionData,
+    ProcessData,
+    RunInterrupted,
+    RunResumed,
+    RunStarted,
+)
 
 __all__ = [
     "SIMULATED_CELL",
@@ -154,6 +162,9 @@ __all__ = [
     "OptionData",
     "ProcessData",
     "RunStarted",
+    "RunInterrupted",
+    "RunResumed",
+    "RESUME_DECISIONS",
     "AllocationApproved",
     "AllocationOverridden",
     "AllocationProposed",

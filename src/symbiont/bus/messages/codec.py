@@ -58,7 +58,7 @@ from symbiont.bus.messages.planning import (
     PlanRequested,
     ReplanRequested,
 )
-from symbiont.bus.messages.run import RunStarted
+from symbiont.bus.messages.run import RunInterrupted, RunResumed, RunStarted
 
 _ALL: tuple[type[Message], ...] = (
     RunStarted,
@@ -92,6 +92,8 @@ _ALL: tuple[type[Message], ...] = (
     JobCompleted,
     JobAborted,
     ModuleStatus,
+    RunInterrupted,
+    RunResumed,
 )
 
 MESSAGE_TYPES: dict[str, type[Message]] = {cls.__name__: cls for cls in _ALL}

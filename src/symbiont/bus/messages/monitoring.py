@@ -14,6 +14,10 @@ DECIDED_BY = ("human", "script", "system")
 """Who answered: the human, a scenario's script, or the system itself when only one choice
 could act."""
 
+RESUME_DECISIONS = ("done", "redo")
+"""The human's answers on resuming a run, about the subtask that was dispatched when it
+stopped and that the sensors cannot judge: it was done, or it must be done again."""
+
 CHECKS = ("precondition", "continuing", "add", "sensor", "goal")
 """When the Monitor found a discrepancy: before, during or after the subtask (3.2.1); or
 ``sensor``: a condition failed on readings that no state of the cell explains, and
@@ -149,8 +153,8 @@ class HumanDecision(Reply, frozen=True, kw_only=True):
     def __post_init__(self) -> None:
         Reply.__post_init__(self)
         require(
-            self.decision in DECISIONS,
-            f"HumanDecision.decision: expected one of {', '.join(DECISIONS)}, "
+            self.decision in DECISIONS + RESUME_DECISIONS,
+            f"HumanDecision.decision: expected one of {', '.join(DECISIONS + RESUME_DECISIONS)}, "
             f"found {self.decision!r}",
         )
         require(

@@ -59,3 +59,34 @@ class RunStarted(Message, frozen=True, kw_only=True):
     run_id: str = ""
     transport: str = "in-process"
     processes: tuple[ProcessData, ...] = ()
+
+
+# The journal (docs/decisions.md, "The event log as a journal")
+
+
+class RunInterrupted(Message, frozen=True, kw_only=True):
+    """The run -> the journal: stopped by a signal (``SIGINT``, ``SIGTERM``) at a safe point.
+
+    ``subtask_id`` is the subtask the second signal interrupted through the Monitor (0: the
+    run stopped between subtasks). ``symbiont resume`` continues the run from here.
+    """
+
+    job: str
+    signal: str
+    subtask_id: int = 0
+
+
+class RunResumed(Message, frozen=True, kw_only=True):
+    """``symbiont resume`` -> all: the run goes on from its journal (``lines`` lines long).
+
+    ``subtask_id`` is the subtask that was dispatched and not done when it stopped (0: none)
+    and ``finding`` what the Monitor made of it from fresh readings (3.2.3): ``done``,
+    ``not done`` (it is dispatched again) or ``cannot tell`` (the human is asked).
+    ``forced``: the job files changed since the run began and ``--force`` accepted them.
+    """
+
+    job: str
+    lines: int
+    subtask_id: int = 0
+    finding: str = ""
+    forced: bool = False
