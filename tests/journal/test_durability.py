@@ -22,7 +22,7 @@ from journal_support import (
     run_whole,
 )
 
-from symbiont.bus.log import CRASH_ENV, SyncPolicy, read_events, read_journal
+from symbiont.bus.log import CRASH_ENV, read_events, read_journal
 from symbiont.bus.messages import RunInterrupted, RunResumed, SubtaskInterrupted
 
 
@@ -210,6 +210,23 @@ def test_a_second_ctrl_c_interrupts_the_subtask_through_the_monitor(
     check_resumed(log, whole)
 
 
+def test_a_real_time_run_killed_mid_run_resumes_in_real_time(
+    tmp_path: Path, whole: Finished
+) -> None:
+    """``kill -9`` of a ``--realtime`` run from outside, mid-run: the resume (replayed in
+    virtual time, then on at the run's speed) ends as the uninterrupted run."""
+    runs = fresh(tmp_path / "runs")
+    process = _started(runs, 120)
+    process.kill()
+    process.communicate(timeout=60)
+    assert process.returncode == -9
+    (log,) = runs.glob("*.jsonl")
+    resumed = cli("resume", str(log))
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resumed after line" in resumed.stdout and "Traceback" not in resumed.stderr
+    check_resumed(log, whole)
+
+
 def test_runs_lists_each_run_with_its_state(tmp_path: Path, whole: Finished) -> None:
     runs = fresh(tmp_path / "runs")
     shutil.copy(whole.log, runs / "a-completed.jsonl")
@@ -224,13 +241,8 @@ def test_runs_lists_each_run_with_its_state(tmp_path: Path, whole: Finished) -> 
     assert f"unreadable: {runs / 'c-bad.jsonl'}:1:1:" in rows["c-bad"]
 
 
-def test_sync_policies_parse_and_refuse() -> None:
-    assert SyncPolicy.parse("batch:20") == SyncPolicy("batch", 20.0)
-    assert SyncPolicy.parse("batch 5") == SyncPolicy("batch", 5.0)
-    assert str(SyncPolicy.parse("every")) == "every"
-    for bad in ("sometimes", "batch", "batch:-1", "none:3"):
-        with pytest.raises(ValueError, match="expected|takes no"):
-            SyncPolicy.parse(bad)
+def test_a_sync_policy_that_does_not_parse_is_refused() -> None:
+    """(``SyncPolicy.parse`` itself: tests/bus/test_journal_file.py.)"""
     refused = cli("run", str(CRANFIELD), "--approve", "--sync", "often")
     assert refused.returncode == 2 and "--sync" in refused.stderr
 

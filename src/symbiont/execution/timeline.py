@@ -42,9 +42,11 @@ from symbiont.bus.messages import (
     SubtaskInterrupted,
     SubtaskStarted,
 )
+from symbiont.bus.messages.run import RunInterrupted, RunResumed
 
 ATTEMPT_OUTCOMES = ("success", "failure", "interrupted", "redone", "running")
-MARK_KINDS = ("fault", "detection", "decision", "recovery")
+MARK_KINDS = ("fault", "detection", "decision", "recovery", "journal")
+"""``journal``: the run stopped (a signal) or was resumed from its journal (issue 12)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -200,6 +202,11 @@ class TimelineBuilder:
             if isinstance(m, HumanDecision):
                 text = f"{m.decided_by}: {m.decision}"
                 self._mark(m.time_s, "decision", self.pending, text)
+        elif isinstance(m, RunInterrupted):
+            self._mark(m.time_s, "journal", m.subtask_id, f"interrupted by {m.signal}")
+        elif isinstance(m, RunResumed):
+            found = f": subtask in flight {m.finding}" if m.subtask_id else ""
+            self._mark(m.time_s, "journal", m.subtask_id, f"resumed after line {m.lines}{found}")
         elif isinstance(m, JobCompleted | JobAborted) and self.end is None:
             self.end = m
             for sid in list(self.open):
