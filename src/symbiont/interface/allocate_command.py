@@ -20,7 +20,12 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from symbiont.interface.job_args import add_job_arguments, job_from_args
+from symbiont.interface.job_args import (
+    add_format_argument,
+    add_job_arguments,
+    add_planner_argument,
+    job_from_args,
+)
 from symbiont.planners import PLANNERS
 
 if TYPE_CHECKING:
@@ -47,12 +52,7 @@ def add_allocate_command(
     from symbiont.interface.capabilities_command import add_learning_arguments, budget
 
     add_job_arguments(p)
-    p.add_argument(
-        "--planner",
-        choices=sorted(PLANNERS),
-        default=None,
-        help="how the plan is found (default: the job's planner = ..., else goalstack)",
-    )
+    add_planner_argument(p, "how the plan is found")
     p.add_argument(
         "--policy",
         choices=list(POLICIES),
@@ -68,12 +68,7 @@ def add_allocate_command(
         help="give subtask ID to RESOURCE whatever the policy says (repeatable)",
     )
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
-    p.add_argument(
-        "--format",
-        choices=("text", "json"),
-        default="text",
-        help="the allocation as a table, or one JSON object",
-    )
+    add_format_argument(p, "the allocation as a table, or one JSON object")
     add_learning_arguments(p)
     p.add_argument(
         "--explore",

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
-from symbiont.interface.job_args import add_job_arguments, job_from_args
+from symbiont.interface.job_args import add_format_argument, add_job_arguments, job_from_args
 
 if TYPE_CHECKING:
     from symbiont.allocation.learning import Learner
@@ -119,12 +119,7 @@ def add_capabilities_command(
     add_job_arguments(p)
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
     add_learning_arguments(p)
-    p.add_argument(
-        "--format",
-        choices=("text", "json"),
-        default="text",
-        help="the capabilities as a table, or one JSON object",
-    )
+    add_format_argument(p, "the capabilities as a table, or one JSON object")
 
 
 def run_capabilities(args: argparse.Namespace) -> int:

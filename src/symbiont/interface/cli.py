@@ -24,7 +24,12 @@ from typing import TYPE_CHECKING
 from symbiont.errors import AllocationRefused, SymbiontError
 from symbiont.exitcodes import ExitCode
 from symbiont.interface.flags import check_flags
-from symbiont.interface.job_args import add_job_arguments, job_from_args
+from symbiont.interface.job_args import (
+    add_format_argument,
+    add_job_arguments,
+    add_planner_argument,
+    job_from_args,
+)
 from symbiont.planners import PLANNERS
 
 if TYPE_CHECKING:
@@ -107,18 +112,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
     if arguments("plan"):
         add_job_arguments(plan)
-        plan.add_argument(
-            "--planner",
-            choices=sorted(PLANNERS),
-            default=None,
-            help="how the plan is found (default: the job's planner = ..., else goalstack)",
-        )
-        plan.add_argument(
-            "--format",
-            choices=("text", "json"),
-            default="text",
-            help="the plan as text, or one JSON object (plan, EMT, task tree)",
-        )
+        add_planner_argument(plan, "how the plan is found")
+        add_format_argument(plan, "the plan as text, or one JSON object (plan, EMT, task tree)")
         plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
         plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
         plan.add_argument(
@@ -154,12 +149,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             help="one action per line (symbiont plan's text or JSON output also reads);"
             " - for standard input",
         )
-        validate.add_argument(
-            "--format",
-            choices=("text", "json"),
-            default="text",
-            help="ok or the first failing step as text, or one JSON object",
-        )
+        add_format_argument(validate, "ok or the first failing step as text, or one JSON object")
 
     if wanted("check"):
         check = sub.add_parser(
@@ -176,13 +166,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             help="monitoring coverage of the plan's EMT (3.2.1): per row, per condition type,"
             " or not",
         )
-        check.add_argument(
-            "--planner",
-            choices=sorted(PLANNERS),
-            default=None,
-            help="the planner whose plan's EMT the coverage is of (default: the job's, else"
-            " goalstack)",
-        )
+        add_planner_argument(check, "the planner whose plan's EMT the coverage is of")
         check.add_argument(
             "--scenario",
             type=Path,
@@ -190,11 +174,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             default=[],
             help="a scenario file to read too (the job folder's scenarios/*.toml always are)",
         )
-        check.add_argument(
-            "--format",
-            choices=("text", "json"),
-            default="text",
-            help="text, or one JSON object on standard output (warnings go to standard error)",
+        add_format_argument(
+            check, "text, or one JSON object on standard output (warnings go to standard error)"
         )
     # each module is imported only when its command is wanted (start-up, issue 9)
     added_by_their_modules = {

@@ -45,3 +45,21 @@ def job_from_args(args: argparse.Namespace) -> Job:
         difficulties=args.difficulties,
     )
     return load_job(inputs)
+
+
+def add_planner_argument(p: argparse.ArgumentParser, what: str) -> None:
+    """``--planner``, one of the registry's (``symbiont.planners``); ``what`` is its help,
+    and the default is the job's ``planner = ...``, else goalstack."""
+    from symbiont.planners import PLANNERS
+
+    p.add_argument(
+        "--planner",
+        choices=sorted(PLANNERS),
+        default=None,
+        help=f"{what} (default: the job's planner = ..., else goalstack)",
+    )
+
+
+def add_format_argument(p: argparse.ArgumentParser, what: str) -> None:
+    """``--format text|json``; ``what`` says what each gives."""
+    p.add_argument("--format", choices=("text", "json"), default="text", help=what)

@@ -50,7 +50,12 @@ from symbiont.interface.bus_args import (
     open_bus,
     wait_for_modules,
 )
-from symbiont.interface.job_args import add_job_arguments, job_from_args
+from symbiont.interface.job_args import (
+    add_format_argument,
+    add_job_arguments,
+    add_planner_argument,
+    job_from_args,
+)
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -71,7 +76,6 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         return
     from symbiont.allocation.policies import DEFAULT_POLICY, POLICIES
     from symbiont.interface.capabilities_command import add_learning_arguments, budget
-    from symbiont.planners import PLANNERS
 
     add_job_arguments(p)
     p.add_argument("--approve", action="store_true", help="approve the allocation as proposed")
@@ -88,17 +92,9 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         default=DEFAULT_POLICY,
         help=f"allocation policy of the DTA (default {DEFAULT_POLICY})",
     )
-    p.add_argument(
-        "--planner",
-        choices=sorted(PLANNERS),
-        default=None,
-        help="the Job Planner's planner (default: the job's planner = ..., else goalstack)",
-    )
-    p.add_argument(
-        "--format",
-        choices=("text", "json"),
-        default="text",
-        help="the summary as text, or the report as one JSON object on standard output",
+    add_planner_argument(p, "the Job Planner's planner")
+    add_format_argument(
+        p, "the summary as text, or the report as one JSON object on standard output"
     )
     p.add_argument("--resources", type=Path, help="resources file (default: the job's)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the simulation")
