@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import VirtualClock
@@ -171,6 +173,27 @@ def test_a_flag_that_cannot_take_effect_is_refused(tmp_path: Path) -> None:
                     "--runs", str(tmp_path))  # fmt: skip
     assert done.returncode == 2
     assert "--decide has no effect" in done.stderr
+    assert not list(tmp_path.glob("*.jsonl"))
+
+
+@pytest.mark.parametrize(
+    ("flags", "said"),
+    [
+        (["--connect", "tcp/127.0.0.1:7447"], "--connect has no effect: the modules are on one"),
+        (["--cell", "c"], "--cell has no effect"),
+        (["--bus", "zenoh", "--wait", "5"], "--wait has no effect: no module is external"),
+        (["--port", "9000"], "--port has no effect: no web page is served (--web)"),
+        (["--token", "t"], "--token has no effect"),
+    ],
+)
+def test_a_transport_or_web_flag_of_another_mode_is_refused(
+    flags: list[str], said: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from symbiont.interface.cli import main
+
+    job = str(EXAMPLES / "cranfield")
+    assert main(["run", job, "--approve", *flags, "--runs", str(tmp_path)]) == 2
+    assert said in capsys.readouterr().err
     assert not list(tmp_path.glob("*.jsonl"))
 
 

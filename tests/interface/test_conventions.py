@@ -146,3 +146,16 @@ def test_a_reader_that_goes_away_is_not_an_error_message() -> None:
         err = p.stderr.read().decode()
     assert p.wait(timeout=120) == 3  # the environment: its output went away
     assert err == ""  # no "symbiont:1:1: Broken pipe", no traceback
+
+
+@pytest.mark.parametrize("command", ["run", "allocate", "capabilities"])
+def test_a_job_without_a_resources_file_is_placed_at_its_job_toml(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    job = tmp_path / "cranfield"
+    shutil.copytree(REPO / CRANFIELD, job)
+    toml = job / "job.toml"
+    toml.write_text("".join(x for x in toml.read_text().splitlines(True) if "resources" not in x))
+    assert main([command, str(job)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == f'{toml}:1:1: expected resources = "FILE" naming the resources file, found none'

@@ -25,6 +25,7 @@ from symbiont.interface.job_args import (
     add_job_arguments,
     add_planner_argument,
     job_from_args,
+    resources_file,
 )
 from symbiont.planners import PLANNERS
 
@@ -33,7 +34,6 @@ if TYPE_CHECKING:
 
     from symbiont.allocation.allocator import Allocation
     from symbiont.allocation.resources import Resources
-    from symbiont.job import Job
     from symbiont.planning.task_tree import TaskTree
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
@@ -100,7 +100,7 @@ def run_allocate(args: argparse.Namespace) -> int:
     from symbiont.planning.task_tree import build_task_tree
 
     job = job_from_args(args)
-    path = _resources_file(args, job)
+    path = resources_file(args, job)
     resources = read_resources(path)
     state = open_learned(args, job, resources, path, write=False)
     learner = state.learner(resources) if state is not None else None
@@ -142,20 +142,6 @@ def run_allocate(args: argparse.Namespace) -> int:
         width = shutil.get_terminal_size().columns if sys.stdout.isatty() else None
         sys.stdout.write(allocation_text(allocation, tree, width))
     return ExitCode.OK
-
-
-def _resources_file(args: argparse.Namespace, job: Job) -> Path:
-    from symbiont.errors import JobFileError
-
-    if args.resources is not None:
-        return Path(args.resources)
-    if job.inputs.resources is not None:
-        return job.inputs.resources
-    if args.job is not None:
-        where = args.job / "job.toml" if args.job.is_dir() else args.job
-        message = 'expected resources = "FILE" naming the resources file, found none'
-        raise JobFileError(str(where), 1, 1, message)
-    raise JobFileError("--resources", 1, 1, "expected a resources file, found none")
 
 
 def allocation_json(allocation: Allocation, tree: TaskTree, resources: Resources) -> dict[str, Any]:

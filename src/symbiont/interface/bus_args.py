@@ -13,6 +13,9 @@ import re
 import sys
 from typing import Any
 
+WAIT_DEFAULT_S = 60.0
+"""How long a run waits for its external modules to announce themselves (``--wait``)."""
+
 
 def add_bus_arguments(p: argparse.ArgumentParser, default: str = "in-process") -> None:
     p.add_argument(
@@ -46,7 +49,7 @@ def add_external_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--wait",
         type=float,
-        default=60.0,
+        default=WAIT_DEFAULT_S,
         metavar="SECONDS",
         help="how long to wait for the external modules to announce themselves (60)",
     )

@@ -57,13 +57,11 @@ def add_serve_command(sub: Any, arguments: bool = True) -> None:
 
 
 def run_serve(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     from symbiont.allocation.resources import read_resources
-    from symbiont.errors import JobFileError
     from symbiont.exitcodes import ExitCode
     from symbiont.interface.bus_args import open_bus
-    from symbiont.interface.job_args import job_from_args
+    from symbiont.interface.job_args import job_from_args, resources_file
 
     if args.bus != "zenoh":
         print("symbiont: serve needs --bus zenoh", file=sys.stderr)
@@ -71,10 +69,7 @@ def run_serve(args: argparse.Namespace) -> int:
     if not args.connect and not args.listen:
         args.connect = ["tcp/127.0.0.1:7447"]  # the run's default endpoint; listen nowhere
     job = job_from_args(args)
-    path = args.resources or job.inputs.resources
-    if path is None:
-        raise JobFileError(str(job.inputs.rules or "job"), 1, 1, "expected a resources file")
-    resources = read_resources(Path(path))
+    resources = read_resources(resources_file(args, job))
     bus = open_bus(args, job.name)
     if bus is None:
         return ExitCode.ENVIRONMENT

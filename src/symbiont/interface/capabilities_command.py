@@ -22,7 +22,12 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
-from symbiont.interface.job_args import add_format_argument, add_job_arguments, job_from_args
+from symbiont.interface.job_args import (
+    add_format_argument,
+    add_job_arguments,
+    job_from_args,
+    resources_file,
+)
 
 if TYPE_CHECKING:
     from symbiont.allocation.learning import Learner
@@ -127,10 +132,9 @@ def run_capabilities(args: argparse.Namespace) -> int:
     from symbiont.allocation.learning_summary import capabilities_json
     from symbiont.allocation.resources import read_resources
     from symbiont.exitcodes import ExitCode
-    from symbiont.interface.allocate_command import _resources_file
 
     job = job_from_args(args)
-    path = _resources_file(args, job)
+    path = resources_file(args, job)
     resources = read_resources(path)
     state = open_learned(args, job, resources, path, write=False)
     learner = state.learner(resources) if state is not None else Learner(resources)

@@ -47,6 +47,22 @@ def job_from_args(args: argparse.Namespace) -> Job:
     return load_job(inputs)
 
 
+def resources_file(args: argparse.Namespace, job: Job) -> Path:
+    """The resources file: ``--resources``, else the job's; with neither, bad input placed at
+    the job.toml that does not name one (or at ``--resources`` without a job folder)."""
+    from symbiont.errors import JobFileError
+
+    if getattr(args, "resources", None) is not None:
+        return Path(args.resources)
+    if job.inputs.resources is not None:
+        return job.inputs.resources
+    if args.job is not None:
+        where = args.job / "job.toml" if args.job.is_dir() else args.job
+        message = 'expected resources = "FILE" naming the resources file, found none'
+        raise JobFileError(str(where), 1, 1, message)
+    raise JobFileError("--resources", 1, 1, "expected a resources file, found none")
+
+
 def add_planner_argument(p: argparse.ArgumentParser, what: str) -> None:
     """``--planner``, one of the registry's (``symbiont.planners``); ``what`` is its help,
     and the default is the job's ``planner = ...``, else goalstack."""

@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from symbiont.interface.bus_args import (
+    WAIT_DEFAULT_S,
     add_bus_arguments,
     add_external_arguments,
     open_bus,
@@ -55,6 +56,7 @@ from symbiont.interface.job_args import (
     add_job_arguments,
     add_planner_argument,
     job_from_args,
+    resources_file,
 )
 
 if TYPE_CHECKING:
@@ -67,6 +69,7 @@ if TYPE_CHECKING:
     from symbiont.interface.web import WebInterface
 
 Parser = TypeVar("Parser", bound=argparse.ArgumentParser)
+HOST_DEFAULT, PORT_DEFAULT = "127.0.0.1", 8765  # the page's (--host, --port)
 
 
 def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: bool = True) -> None:
@@ -122,10 +125,12 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         "--web", action="store_true", help="the human interface is a web page: print its URL"
     )
     web.add_argument(
-        "--host", default="127.0.0.1", help="address to serve on (another than loopback needs"
+        "--host", default=HOST_DEFAULT, help="address to serve on (another than loopback needs"
         " the token)",
     )  # fmt: skip
-    web.add_argument("--port", type=int, default=8765, help="port to serve on (0: any free)")
+    web.add_argument(
+        "--port", type=int, default=PORT_DEFAULT, help="port to serve on (0: any free)"
+    )
     web.add_argument(
         "--token", help="the page's access token (default $SYMBIONT_TOKEN; generated for a"
         " non-loopback host)",
@@ -174,7 +179,6 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     from symbiont.allocation.resources import read_resources
     from symbiont.bus.clock import RealClock, VirtualClock
     from symbiont.bus.errors import JournalWriteError
-    from symbiont.errors import JobFileError
     from symbiont.execution.modules import approve_all
     from symbiont.execution.run import Interrupts, run_job
     from symbiont.exitcodes import ExitCode
@@ -192,11 +196,7 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     for output in (args.gantt, args.report):
         if output is not None and str(output) != "-":
             check_output(output)
-    path = args.resources or job.inputs.resources
-    if path is None:
-        raise JobFileError(
-            str(job.inputs.rules or "job"), 1, 1, "expected a resources file, found none"
-        )
+    path = resources_file(args, job)
     resources = read_resources(path)
     truth = read_resources(args.truth) if args.truth else None
     from symbiont.namecheck import shared_file_warnings
@@ -487,6 +487,16 @@ def refused(args: argparse.Namespace, job: Any) -> str:
         return f"--decide has no effect: no Automated Monitor asks anything ({why})"
     if args.scenario and job.inputs.sensors is None:
         return "--scenario needs the job's sensor model (sensors = ...) to simulate the faults"
+    zenoh = [f for f, given in (("--cell", args.cell is not None), ("--listen", args.listen),
+                                ("--connect", args.connect)) if given]  # fmt: skip
+    if zenoh and args.bus != "zenoh":
+        return f"{zenoh[0]} has no effect: the modules are on one in-process bus (--bus zenoh)"
+    if args.wait != WAIT_DEFAULT_S and not args.external:
+        return "--wait has no effect: no module is external (--external MODULES)"
+    web = [f for f, given in (("--host", args.host != HOST_DEFAULT), ("--port", args.port !=
+           PORT_DEFAULT), ("--token", args.token is not None)) if given]  # fmt: skip
+    if web and not args.web:
+        return f"{web[0]} has no effect: no web page is served (--web)"
     return ""
 
 
