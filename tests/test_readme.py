@@ -8,7 +8,8 @@ event-log names are masked, and runs of spaces compared as one (table widths fol
 terminal). A command shown without output must succeed. Set-up lines (``echo``, ``cp``,
 ``sed``) are run by the shell. ``runs/`` and ``/tmp/`` go to a temporary folder (and are shown
 back as the README writes them), so that nothing is left behind and sessions run at once do
-not meet. A block with any other command is left out.
+not meet. A block with any other command is left out: the resume session (a run killed by
+``SYMBIONT_CRASH_AFTER_MESSAGE``) is ``tests/journal/test_readme_resume.py``'s.
 
 A run with ``--external robot`` waits for a robot of its own process ("Connecting a real
 cell"): the test starts it, as the README says, with the adapter block that follows (``python
