@@ -207,3 +207,21 @@ def test_a_scenario_step_the_plan_does_not_have_is_bad_input(tmp_path: Path) -> 
         f"{scenario}:3:8: expected a plan step in [1, 119] for step, found 500"
         " (the plan has 119 actions)\n"
     )
+
+
+def test_a_fault_that_did_not_happen_is_said_so(tmp_path: Path) -> None:
+    """A scenario's drop while nothing is held, and one at a step a shorter plan never has
+    reached, did not happen: the run says so, rather than let the user think the Monitor
+    handled them (issue 10)."""
+    nothing_held = Fault("drop", step=1)  # Find(Casing1): the hand is empty
+    s = monitored(Scenario((nothing_held, DROP), (), "replan"))
+    assert s.completed
+    assert s.faults_not_happened == (
+        "the drop at 0.5 of subtask 1 (step 1) did not happen: nothing was held",
+    )
+    assert [f.kind for f in s.faults] == ["drop"]  # step 12's did
+    (tmp_path / "s.toml").write_text('[[faults]]\nkind = "drop"\nstep = 1\n', encoding="utf-8")
+    done = symbiont("run", "examples/cranfield", "--approve", "--scenario",
+                    str(tmp_path / "s.toml"), "--runs", str(tmp_path))  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "scenario: the drop at 0.5 of subtask 1 (step 1) did not happen" in done.stdout

@@ -104,6 +104,8 @@ class RunSummary:
     true_world: frozenset[str]
     incidents: tuple[Incident, ...] = ()
     faults: tuple[FaultEvent, ...] = ()
+    faults_not_happened: tuple[str, ...] = ()
+    """The scenario's faults that did not happen, each with why (``FaultInjector``)."""
     disagreements: tuple[str, ...] = ()
     """Monitorable conditions on which the world model and a perfect reading of the simulated
     world differ."""
@@ -350,6 +352,7 @@ def summarize(w: Wiring, log: Path | None) -> RunSummary:
         true_world=world.conditions(),
         incidents=tuple(monitor.incidents) if monitor else (),
         faults=tuple(injector.events) if injector else (),
+        faults_not_happened=tuple(injector.not_happened()) if injector else (),
         disagreements=tuple(disagreements),
         unobservable=tuple(unobservable),
         set_aside=tuple(sorted(aside)),

@@ -224,6 +224,10 @@ class FaultInjector:
         self.dispatch: Dispatch | None = None
         self.misses: set[int] = set()
         self.events: list[FaultEvent] = []
+        self.failed_to_happen: list[str] = []
+        """The scenario's faults that were due and did not happen, each with why (a drop
+        with nothing held, a subtask that ended first): a run never lets a user think a
+        fault was handled that never was (issue 10)."""
         self._published = 0
         self.done_once: set[int] = set()
         for i, f in enumerate(scenario.faults):
@@ -286,22 +290,38 @@ class FaultInjector:
                 self.misses.add(d.subtask_id)
                 self.events.append(FaultEvent(self.scheduler.clock.now(), "miss", d.subtask_id, ""))
             elif f.kind == "drop":
-                self._drop_later(d, f.at)
+                self._drop_later(d, f)
             else:
                 self._sensor_fault(f, d.subtask_id)
         self.publish()
 
-    def _drop_later(self, d: Dispatch, at: float) -> None:
+    def _drop_later(self, d: Dispatch, f: Fault) -> None:
+        what = f"the drop at {f.at:g} of subtask {d.subtask_id}" + (
+            f" (step {f.step})" if f.step is not None else ""
+        )
+
         def drop() -> None:
-            if self.running != d.subtask_id or self.dispatch is not d:
+            if self.running != d.subtask_id:
+                self.failed_to_happen.append(f"{what} did not happen: the subtask ended first")
                 return
             held = self.world.drop()
-            if held is not None:
-                now = self.scheduler.clock.now()
-                self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
-                self.publish()
+            if held is None:
+                self.failed_to_happen.append(f"{what} did not happen: nothing was held")
+                return
+            now = self.scheduler.clock.now()
+            self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
+            self.publish()
 
-        self.scheduler.after(max(0.0, at) * d.expected_s, drop, cell=True)
+        self.scheduler.after(max(0.0, f.at) * d.expected_s, drop)
+
+    def not_happened(self) -> list[str]:
+        """The faults due that did not happen, and the step faults never reached (the plan
+        was revised, or the run ended, before their step)."""
+        out = list(self.failed_to_happen)
+        for i, f in enumerate(self.scenario.faults):
+            if f.step is not None and i not in self.done_once:
+                out.append(f"the {f.kind} at step {f.step} did not happen: its step never ran")
+        return out
 
     def _sensor_fault(self, f: Fault, subtask_id: int) -> None:
         now = self.scheduler.clock.now()

@@ -624,6 +624,7 @@ def incident_lines(s: RunSummary) -> list[str]:
         detail = f" {f.detail}" if f.detail else ""
         where = f"in subtask {s.label(f.subtask_id)}" if f.subtask_id else "from the start"
         lines.append(f"fault at {f.time_s:.1f} s {where}: {f.kind}{detail}; {detected}")
+    lines.extend(f"scenario: {why}" for why in s.faults_not_happened)
     for i in s.incidents:
         recovery = f"; {i.recovery}" if i.recovery else ""
         if i.recovery and i.latency_s:
@@ -704,6 +705,7 @@ def report_json(s: RunSummary) -> dict[str, Any]:
             }
             for f in s.faults
         ],
+        "faults_not_happened": list(s.faults_not_happened),
         "incidents": [
             {
                 "time_s": i.time_s,
