@@ -159,3 +159,23 @@ def test_a_job_without_a_resources_file_is_placed_at_its_job_toml(
     assert main([command, str(job)]) == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err == f'{toml}:1:1: expected resources = "FILE" naming the resources file, found none'
+
+
+def test_gantt_on_standard_output_is_a_png_and_one_output_only(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "symbiont", "run", CRANFIELD, "--approve", "--gantt", "-",
+         "--runs", str(tmp_path)],
+        capture_output=True, cwd=REPO, stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout[:8] == b"\x89PNG\r\n\x1a\n"
+    assert b"Cranfield Benchmark assembly: completed" in done.stderr
+    assert not (REPO / "-.png").exists() and not (REPO / "-").exists()
+    both = symbiont("run", CRANFIELD, "--approve", "--gantt", "-", "--report", "-")
+    assert both.returncode == 2
+    assert both.stderr.strip() == (
+        "symbiont run: --report - and --gantt -: one output only on standard output"
+    )

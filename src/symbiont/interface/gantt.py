@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from symbiont.execution.run import RunSummary
 from symbiont.execution.timeline import Timeline
@@ -43,8 +43,8 @@ class GanttDrawn:
     named: int
 
 
-def draw_gantt(summary: RunSummary, path: Path) -> GanttDrawn:
-    """The run's chart, to a PNG at ``path``."""
+def draw_gantt(summary: RunSummary, path: Path | BinaryIO) -> GanttDrawn:
+    """The run's chart, as a PNG to ``path`` (a file name, or a binary stream)."""
     if summary.timeline is None:
         raise ValueError("the run has no timeline")  # run_job always records one
     return draw_timeline(summary.timeline, path, _title(summary))
@@ -60,7 +60,7 @@ def _title(s: RunSummary) -> str:
     )
 
 
-def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
+def draw_timeline(t: Timeline, path: Path | BinaryIO, title: str) -> GanttDrawn:
     """Any timeline (a finished run's, or one read from a log) as a PNG."""
     import matplotlib
 
@@ -142,7 +142,7 @@ def draw_timeline(t: Timeline, path: Path, title: str) -> GanttDrawn:
         ncol=min(len(handles), 8), fontsize=7, frameon=False,
     )  # fmt: skip
     fig.tight_layout()
-    fig.savefig(path, dpi=_DPI)
+    fig.savefig(path, dpi=_DPI, format="png")  # PNG whatever the name ends in
     plt.close(fig)
     return GanttDrawn(len(t.attempts), labels, len(t.marks), named)
 

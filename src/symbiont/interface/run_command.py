@@ -104,7 +104,12 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
     p.add_argument(
         "--realtime", type=float, metavar="SPEED", help="run on the wall clock, SPEED times fast"
     )
-    p.add_argument("--gantt", type=Path, metavar="FILE.png", help="draw who did what when")
+    p.add_argument(
+        "--gantt",
+        type=Path,
+        metavar="FILE.png",
+        help="draw who did what when; - for standard output",
+    )
     p.add_argument(
         "--report",
         type=Path,
@@ -188,7 +193,11 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
 
     job = job_from_args(args)
     args.planner = args.planner or job.inputs.planner or "goalstack"
-    to_stdout = args.format == "json" or str(args.report) == "-"
+    to_stdout = on_stdout(args)
+    if len(to_stdout) > 1:
+        print(f"symbiont run: {' and '.join(to_stdout)}: one output only on standard output",
+              file=sys.stderr)  # fmt: skip
+        return ExitCode.BAD_INPUT
     if args.runs is not None and any(
         o is not None and Path(o).parent == args.runs for o in (args.gantt, args.report)
     ):
@@ -332,7 +341,7 @@ def finish_run(
     from symbiont.exitcodes import ExitCode
     from symbiont.interface.interrupts import interrupted_line
 
-    to_stdout = args.format == "json" or str(args.report) == "-"
+    to_stdout = any(flag != "--gantt -" for flag in on_stdout(args))  # the report there
     _print_summary(console, summary)
     if explorer is not None and explorer.last is not None:
         e = explorer.last
@@ -355,7 +364,9 @@ def finish_run(
     if args.gantt:
         from symbiont.interface.gantt import draw_gantt
 
-        if _output(lambda: draw_gantt(summary, args.gantt), args.gantt, "Gantt chart"):
+        if str(args.gantt) == "-":  # the PNG on standard output, everything else on stderr
+            draw_gantt(summary, sys.stdout.buffer)
+        elif _output(lambda: draw_gantt(summary, args.gantt), args.gantt, "Gantt chart"):
             console.print(f"Gantt chart: {args.gantt}")
         else:
             failed = True
@@ -375,6 +386,16 @@ def finish_run(
         print(interrupted_line(summary.interrupted, summary.log), file=sys.stderr)
         return summary.outcome.exit_code(getattr(signal, summary.interrupted, signal.SIGINT))
     return ExitCode.OK if summary.completed else ExitCode.ABORTED
+
+
+def on_stdout(args: argparse.Namespace) -> list[str]:
+    """The outputs asked for on standard output (then everything else goes to standard
+    error): the report (``--format json``, ``--report -``) or the Gantt PNG (``--gantt -``)."""
+    asked = [("--format json", getattr(args, "format", "text") == "json")]
+    asked += [
+        (f"{flag} -", str(getattr(args, flag[2:], "")) == "-") for flag in ("--report", "--gantt")
+    ]
+    return [flag for flag, given in asked if given]
 
 
 def _output(write: Any, path: Path, what: str) -> bool:
