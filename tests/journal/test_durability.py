@@ -23,7 +23,17 @@ from journal_support import (
 )
 
 from symbiont.bus.log import CRASH_ENV, read_events, read_journal
-from symbiont.bus.messages import RunInterrupted, RunResumed, SubtaskInterrupted
+from symbiont.bus.messages import (
+    AUTOMATED_MONITOR,
+    EXECUTIVE,
+    Dispatch,
+    RunInterrupted,
+    RunResumed,
+    RunStarted,
+    SubtaskInterrupted,
+    SubtaskStarted,
+    to_json,
+)
 
 
 @pytest.fixture(scope="module")
@@ -224,6 +234,43 @@ def test_a_real_time_run_killed_mid_run_resumes_in_real_time(
     resumed = cli("resume", str(log))
     assert resumed.returncode == 0, resumed.stderr
     assert "resumed after line" in resumed.stdout and "Traceback" not in resumed.stderr
+    check_resumed(log, whole)
+
+
+def test_a_subtask_stopped_by_a_second_ctrl_c_is_not_taken_as_done(
+    tmp_path: Path, whole: Finished
+) -> None:
+    """The journal a second Ctrl-C leaves while the human moves the hand from the Lever to
+    above the jig's axis (the two poses read alike): the Monitor cannot tell, the human
+    (the scenario's, who looks at the cell) says redo, and it is dispatched again."""
+    events = read_events(whole.log)
+    d = next(
+        m for m in events
+        if isinstance(m, Dispatch) and "Move_Arm(Curr_Loc,Jig_axis>Hover_pos)" in m.elements
+    )  # fmt: skip
+    k, started = next(
+        (i, m) for i, m in enumerate(events)
+        if isinstance(m, SubtaskStarted) and m.subtask_id == d.subtask_id
+    )  # fmt: skip
+    header = events[0]
+    assert isinstance(header, RunStarted)
+    stop = RunInterrupted(
+        time_s=started.time_s, sender=EXECUTIVE, job=header.job, signal="SIGINT",
+        subtask_id=d.subtask_id,
+    )  # fmt: skip
+    interrupted = SubtaskInterrupted(
+        time_s=started.time_s, sender=AUTOMATED_MONITOR, subtask_id=d.subtask_id,
+        resource=d.resource, reason="interrupted by SIGINT",
+    )  # fmt: skip
+    log = killed_at(whole, k + 1, tmp_path / "k")
+    with log.open("a", encoding="utf-8") as f:
+        f.write(to_json(stop) + "\n" + to_json(interrupted) + "\n")
+    done = cli("resume", str(log))
+    assert done.returncode == 0, done.stderr
+    (resumed,) = [m for m in read_events(log) if isinstance(m, RunResumed)]
+    assert resumed.subtask_id == d.subtask_id and resumed.finding == "cannot tell"
+    again = [m.attempt for m in read_events(log) if isinstance(m, Dispatch) and m is not d]
+    assert again.count(2) == 1  # the stopped subtask, dispatched again
     check_resumed(log, whole)
 
 

@@ -826,9 +826,11 @@ class AutomatedMonitor:
 
     def judge_unfinished(self, d: Dispatch) -> str:
         """The subtask ``d`` was dispatched and not reported done when the run stopped: was
-        it done? From fresh readings (3.2.3): ``done`` when its ADD list evidently holds,
-        ``not done`` when it evidently does not and its preconditions evidently still do
-        (so it can be dispatched again), else ``cannot tell`` (the human is asked)."""
+        it done? From fresh readings (3.2.3): ``done`` when its ADD list evidently holds and
+        what it deletes evidently no longer does (readings that fit the world before and
+        after alike, the same pose, are no evidence), ``not done`` when it evidently does
+        not and its preconditions evidently still do (so it can be dispatched again), else
+        ``cannot tell`` (the human is asked)."""
         found = self._subtask(d.subtask_id)
         if found is None:
             return "cannot tell"
@@ -836,9 +838,12 @@ class AutomatedMonitor:
         expected = WorldModel(self.world)
         done = self._took_effect(steps, expected)
         added = [a for s in done for a in s.add_list if a in expected and self._monitorable(a)]
+        gone = [c for c in self.world if c not in expected and self._monitorable(c)]
         readings = self.sensors.read()
         seen = [self._judge(a, readings) for a in added]
         if seen and all(v is True for v in seen):
+            if any(self._judge(c, readings) is True for c in gone):
+                return "cannot tell"
             return "done"
         before = [p for p in steps[0].preconditions if self._monitorable(p)] if steps else []
         if (

@@ -204,6 +204,7 @@ def resume_job(
                 replayer.i += 1  # written beside the bus, not sent on it
                 if marker.subtask_id and w.executive.in_flight is not None:
                     interrupt_subtask(w, w.executive.in_flight, f"interrupted by {marker.signal}")
+                    w.bus.run_until_idle()  # as drive did: the resource has stopped
             elif isinstance(marker, RunResumed):
                 _cross(w, marker.lines, marker.forced, interrupted=_interrupted_before(replayer))
         if not replayer.exact_time:  # a real-time run: its clock had gone on as the wall's
