@@ -12,6 +12,10 @@ publishes ``SubtaskCompleted``. Replace ``perform`` with calls to your controlle
 with the run started as ``symbiont run examples/cranfield --approve --bus zenoh --external
 robot``. The run keeps virtual time; the adapter takes part in its clock barrier (answers
 ``@clock/barrier`` with ``@clock/quiescent`` and runs what is due on ``@clock/advance``).
+
+``--drop-at SUBTASK`` injects a fault: halfway through that subtask (its first attempt) the
+arm drops what it holds and says so (``FaultInjected`` ``drop``, which ``sensors.py`` reads
+into its world); the Automated Monitor sees it on the sensors and recovers (3.2.1, 3.3).
 """
 
 from __future__ import annotations
@@ -63,9 +67,10 @@ class Adapter:
         self.seen: dict[str, int] = {}
         self.due: list[tuple[float, int, dict[str, Any]]] = []
         self.current: int | None = None
+        self.drop_at: int | None = args.drop_at
         self.done = False
         config = zenoh.Config()
-        config.insert_json5("mode", '"peer"')
+        config.insert_json5("mode", '"client"')  # routed by the run's process
         config.insert_json5("scouting/multicast/enabled", "false")
         config.insert_json5("listen/endpoints", "[]")
         config.insert_json5("connect/endpoints", json.dumps(args.connect))
@@ -124,6 +129,9 @@ class Adapter:
                           "subtask_id": m["subtask_id"], "resource": self.name})  # fmt: skip
             seconds = perform(m["elements"], self.capabilities, self.default, self.rng)
             heapq.heappush(self.due, (self.now + seconds, m["subtask_id"], {"actual_s": seconds}))
+            if m["subtask_id"] == self.drop_at:  # once: the next attempt goes well
+                self.drop_at = None
+                heapq.heappush(self.due, (self.now + seconds / 2, m["subtask_id"], {"drop": 1}))
         elif kind == "SubtaskInterrupted" and m["resource"] == self.name:
             self.due = [d for d in self.due if d[1] != m["subtask_id"]]
             heapq.heapify(self.due)
@@ -134,6 +142,11 @@ class Adapter:
         while self.due and self.due[0][0] <= t:
             at, subtask, result = heapq.heappop(self.due)
             self.now = max(self.now, at)
+            if "drop" in result:
+                self.publish({"type": "FaultInjected", "time_s": self.now, "sender": self.name,
+                              "kind": "drop", "subtask_id": subtask,
+                              "detail": "dropped what it held (--drop-at)"})  # fmt: skip
+                continue
             self.publish({"type": "SubtaskCompleted", "time_s": self.now, "sender": self.name,
                           "subtask_id": subtask, "resource": self.name,
                           "actual_s": result["actual_s"], "outcome": "success"})  # fmt: skip
@@ -158,6 +171,7 @@ def main() -> None:
     p.add_argument("--cell", required=True, help="the cell's name (symbiont run prints it)")
     p.add_argument("--connect", action="append", default=[], help="Zenoh endpoint of the run")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--drop-at", type=int, metavar="SUBTASK", help="drop the part in SUBTASK")
     Adapter(p.parse_args()).serve()
 
 

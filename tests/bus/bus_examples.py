@@ -9,6 +9,7 @@ from symbiont.bus.messages import (
     HUMAN_INTERFACE,
     JOB_PLANNER,
     SIMULATED_CELL,
+    ActualReading,
     AllocationApproved,
     AllocationOverridden,
     AllocationProposed,
@@ -111,11 +112,11 @@ ASSIGNMENTS = (
 )
 GRASPED_V = ((ExpectedReading("tactile", "1"), ExpectedReading("gripper_width", ">0")),)
 READINGS = (
-    SensorReading("tactile", 0),
-    SensorReading("gripper_width", 0.0),
-    SensorReading("position", (3.0, 4.0, 5.0, 90.0, 45.0, 60.0)),
-    SensorReading("stuck", False),
-    SensorReading("label", "Lever"),
+    ActualReading("tactile", 0),
+    ActualReading("gripper_width", 0.0),
+    ActualReading("position", (3.0, 4.0, 5.0, 90.0, 45.0, 60.0)),
+    ActualReading("stuck", False),
+    ActualReading("label", "Lever"),
 )
 
 EXAMPLES: tuple[Message, ...] = (
@@ -308,6 +309,9 @@ EXAMPLES: tuple[Message, ...] = (
         reason="dropped(Lever): Find(Lever), Move_Arm(Curr_Loc,Lever:Hover_pos), Grasp(Lever)",
         latency_s=0.002,
         continuing_spans=SPANS,
+    ),
+    SensorReading(
+        time_s=54.5, sender="sensors", sensor="position", value=(3.0, 4.0, 5.0, 90.0, 45.0, 60.0)
     ),
     FaultInjected(
         time_s=55.0, sender=SIMULATED_CELL, kind="drop", subtask_id=8, detail="dropped(Lever)"

@@ -24,6 +24,7 @@ from symbiont.bus.messages import (
     MESSAGE_TYPES,
     OPERATOR_ACTIONS,
     REPLY_TYPES,
+    ActualReading,
     Discrepancy,
     Dispatch,
     HumanDecision,
@@ -32,7 +33,6 @@ from symbiont.bus.messages import (
     PlanReady,
     Reply,
     Request,
-    SensorReading,
     SubtaskCompleted,
     encode,
     from_json,
@@ -155,7 +155,7 @@ def test_tuples_come_back_tuples_and_records_their_class() -> None:
     assert isinstance(back, Discrepancy)
     assert isinstance(back.expected, tuple) and isinstance(back.expected[0], tuple)
     pose = next(r for r in back.actual if r.sensor == "position")
-    assert isinstance(pose, SensorReading) and isinstance(pose.value, tuple)
+    assert isinstance(pose, ActualReading) and isinstance(pose.value, tuple)
     flags = {r.sensor: r.value for r in back.actual}
     assert flags["stuck"] is False and type(flags["tactile"]) is int
 
@@ -183,10 +183,10 @@ def test_a_list_where_a_tuple_belongs_is_refused() -> None:
 
 def test_a_domain_object_or_a_non_finite_number_is_refused() -> None:
     message = next(m for m in EXAMPLES if isinstance(m, Discrepancy))
-    odd = msgspec.structs.replace(message, actual=(SensorReading("x", object()),))  # type: ignore[arg-type]
+    odd = msgspec.structs.replace(message, actual=(ActualReading("x", object()),))  # type: ignore[arg-type]
     with pytest.raises(BusError, match=r"Discrepancy\.actual\[0\]\.value: expected"):
         to_json(odd)
-    nan = msgspec.structs.replace(message, actual=(SensorReading("x", math.nan),))
+    nan = msgspec.structs.replace(message, actual=(ActualReading("x", math.nan),))
     with pytest.raises(BusError, match="no JSON form"):
         to_json(nan)
 

@@ -29,6 +29,13 @@ the conditions are judged on the other sensors alone; what they cannot tell is t
 the plan. And a run that needs more than ``max_recoveries`` reallocations or replans in a
 row, with no subtask completing in between, stops with that reason rather than retrying for
 ever (a sensor nobody can diagnose, a resource too slow for every attempt).
+
+Sensors are pushed (issue 11): with sensors in processes of their own the Monitor's sensors
+are a ``LatestReadings`` (``symbiont.monitoring.intake``) fed by ``SensorReading`` messages.
+A sensor without a fresh reading is unknown (judged as one set aside); a reading that
+changes while a subtask runs is checked at once, not at the next sample; and a subtask's
+ADD LIST waits for readings taken after its completion. The in-process simulation's sensors
+are read at the instant of each check, as before.
 """
 
 from __future__ import annotations
@@ -43,6 +50,7 @@ from symbiont.bus.bus import Bus
 from symbiont.bus.clock import Clock
 from symbiont.bus.messages import (
     AUTOMATED_MONITOR,
+    ActualReading,
     AllocationApproved,
     AllocationOverridden,
     AllocationProposed,
@@ -83,6 +91,7 @@ from symbiont.execution.questions import (
 from symbiont.job import Job
 from symbiont.language.terms import Condition
 from symbiont.monitoring.diagnosis import SensorFault, diagnose
+from symbiont.monitoring.intake import DEFAULT_STALE_S, LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.planning.emt import build_emt
 from symbiont.planning.steps import PlanStep, apply_lists, deleted_by
@@ -150,6 +159,8 @@ class MonitorOptions:
     max_run_recoveries: int | None = None
     """Reallocations and replans in the whole run before giving up; by default 3 + N/10
     for the N subtasks of the first plan (issue 15)."""
+    stale_s: float = DEFAULT_STALE_S
+    """A pushed reading older than this (job seconds) is unknown (``monitoring.intake``)."""
 
 
 class AutomatedMonitor:
@@ -197,6 +208,15 @@ class AutomatedMonitor:
         self.run_bound = options.max_run_recoveries
         self.fix_subtasks: set[int] = set()
         """The subtasks of a plan fix: their completing is not progress (issue 15)."""
+        self.intake = sensors if isinstance(sensors, LatestReadings) else None
+        self._awaiting: SubtaskCompleted | None = None
+        """A completion whose ADD LIST waits for readings taken after it (pushed sensors)."""
+        self._instant_over = False
+        """Whether the instant of the awaited completion is over (every process has seen it)."""
+        self._settled: SubtaskCompleted | None = None
+        self._check_due = False
+        if self.intake is not None:
+            self.intake.listen(self._reading)
         bus.subscribe(PlanReady, self.plan_ready)
         bus.subscribe(Dispatch, self.dispatched)
         bus.subscribe(SubtaskCompleted, self.completed)
@@ -251,8 +271,42 @@ class AutomatedMonitor:
     def _judge(
         self, c: Condition, readings: Mapping[str, Reading], aside: frozenset[str] | None = None
     ) -> bool | None:
-        """Whether ``c`` holds on the sensors believed; ``None``: they cannot tell."""
-        return self.model.judge(c, readings, self.set_aside if aside is None else aside)
+        """Whether ``c`` holds on the sensors believed; ``None``: they cannot tell. A sensor
+        without a reading in ``readings`` (stale) is unknown, as one set aside."""
+        aside = self.set_aside if aside is None else aside
+        return self.model.judge(c, readings, aside | self._missing(readings))
+
+    def _missing(self, readings: Mapping[str, Reading]) -> frozenset[str]:
+        if self.intake is None or len(readings) == len(self.intake.names):
+            return frozenset()
+        return frozenset(s for s in self.intake.names if s not in readings)
+
+    def _reading(self, m: SensorReading, changed: bool) -> None:
+        """A pushed reading: the ADD LIST that waited for it, or a change while running."""
+        if self._awaiting is not None:
+            if self._instant_over:
+                self._settle()
+            return
+        run = self.running
+        if changed and run is not None and not run.stopped and not self._check_due:
+            self._check_due = True  # once the frame is in: at this instant, after the others
+            self.scheduler.after(0.0, lambda: self._changed(run))
+
+    def _changed(self, run: _Running) -> None:
+        self._check_due = False
+        if self.running is run and not run.stopped and self._awaiting is None:
+            self._check("continuing", self._continuing(run))
+
+    def _settle(self) -> None:
+        """The instant of a completion is over (an event at the same time runs after every
+        process has seen it, ``execution.sync``): judge its ADD LIST once every sensor has
+        reported since the completion."""
+        self._instant_over = True
+        m = self._awaiting
+        if m is None or self.intake is None or not self.intake.fresh_since(m.time_s):
+            return
+        self._awaiting, self._instant_over, self._settled = None, False, m
+        self.completed(m)
 
     def _violated(
         self, conditions: Sequence[Condition]
@@ -271,7 +325,7 @@ class AutomatedMonitor:
             readings,
             self.world if expected is None else expected,
             (*self.candidates, *self.world),
-            self.set_aside,
+            self.set_aside | self._missing(readings),
         )
 
     def dispatched(self, d: Dispatch) -> None:
@@ -303,7 +357,7 @@ class AutomatedMonitor:
 
     def _schedule_sample(self, run: _Running) -> None:
         def sample() -> None:
-            if self.running is not run or run.stopped:
+            if self.running is not run or run.stopped or self._awaiting is not None:
                 return
             self._check("continuing", self._continuing(run))
             if self.running is not run or run.stopped:
@@ -374,7 +428,7 @@ class AutomatedMonitor:
                 expected=tuple(
                     tuple(ExpectedReading(e.sensor, e.expected) for e in s) for s in sets
                 ),
-                actual=tuple(SensorReading(k, _reading(v)) for k, v in readings.items()),
+                actual=tuple(ActualReading(k, _reading(v)) for k, v in readings.items()),
                 suspects=fault.sensors if fault else (),
             )
         )
@@ -691,7 +745,7 @@ class AutomatedMonitor:
         now = self.clock.now()
         last = self.subtasks[-1] if self.subtasks else None
         where = "in the world model" if not in_model else "in the cell (on inspection)"
-        actual = () if inspected is None else (SensorReading("inspection", inspected),)
+        actual = () if inspected is None else (ActualReading("inspection", inspected),)
         self.bus.publish(
             Discrepancy(
                 time_s=now,
@@ -879,6 +933,11 @@ class AutomatedMonitor:
         run = self.running
         if run is None or run.stopped or m.subtask_id != run.subtask.id:
             return
+        if self.intake is not None and m is not self._settled:
+            self._awaiting = m  # judged when the sensors have reported since (``_settle``)
+            self.scheduler.after(0.0, self._settle)
+            return
+        self._settled = None
         if self.learn is not None:
             self.learn(observation_of(run.dispatch, m), m)
         if m.outcome == "failure":

@@ -50,6 +50,7 @@ from symbiont.execution.person import PersonResource
 from symbiont.execution.scenario import FaultInjector, Scenario, ScriptedHuman
 from symbiont.execution.timeline import TimelineBuilder
 from symbiont.job import Job
+from symbiont.monitoring.intake import LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
@@ -301,11 +302,17 @@ def wire(
             actions=[r.name for r in job.problem.rules],
         )
     if monitoring is not None and sensors is not None and watching:
+        # sensors in a process of their own push their readings (monitoring.intake)
+        read: SimulatedSensors | LatestReadings = sensors
+        if "sensors" in external:
+            read = LatestReadings(bus, clock, monitoring.model, monitoring.options.stale_s)
         monitor = AutomatedMonitor(
-            bus, clock, scheduler, job, monitoring.model, sensors,
+            bus, clock, scheduler, job, monitoring.model, read,
             monitoring.fixes or PlanFixes(), monitoring.options, learn,
             who_else=lambda elements, now_on: _who_else(resources, elements, now_on),
-            inspect=lambda goal: satisfy(world.true_state, goal, unifier, {}) is not None,
+            inspect=None if read is not sensors else (
+                lambda goal: satisfy(world.true_state, goal, unifier, {}) is not None
+            ),  # the cell is inspected where its sensors are
         )  # fmt: skip
     elif learn is not None:
         _observe_completions(bus, learn)

@@ -50,6 +50,7 @@ from symbiont.bus.messages.monitoring import (
     HumanDecisionRequested,
     Overrun,
     PlanRevised,
+    SensorReading,
 )
 from symbiont.bus.messages.planning import (
     GoalGiven,
@@ -79,6 +80,7 @@ _ALL: tuple[type[Message], ...] = (
     SubtaskCompleted,
     SubtaskFailed,
     WorldModelUpdated,
+    SensorReading,
     Discrepancy,
     Overrun,
     HumanDecisionRequested,

@@ -41,8 +41,22 @@ Reading = bool | int | float | str | tuple[float, ...]
 """A sensor reading r_j: binary, scalar, a name, or a pose (x, y, z and three angles)."""
 
 
-class SensorReading(Record, frozen=True):
-    """The actual reading r_j of one sensor of the suite S (3.2.1)."""
+class ActualReading(Record, frozen=True):
+    """The actual reading r_j of one sensor of the suite S (3.2.1), inside a Discrepancy."""
+
+    sensor: str
+    value: Reading
+
+
+class SensorReading(Message, frozen=True, kw_only=True):
+    """A sensor -> all: the reading r_j of one sensor of the suite S, pushed at its rate.
+
+    Sensors are pushed (issue 11): a sensor driver publishes each reading as it takes it,
+    ``time_s`` the job time it was taken; the Automated Monitor keeps the latest of each
+    sensor with its age and treats one older than its staleness limit as unknown
+    (``symbiont.monitoring.intake``, 3.2.1). Not sent by the in-process simulation, whose
+    sensors the Monitor reads at the instant it checks.
+    """
 
     sensor: str
     value: Reading
@@ -88,7 +102,7 @@ class Discrepancy(Message, frozen=True, kw_only=True):
     check: str
     condition: str
     expected: tuple[tuple[ExpectedReading, ...], ...]
-    actual: tuple[SensorReading, ...]
+    actual: tuple[ActualReading, ...]
     suspects: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
