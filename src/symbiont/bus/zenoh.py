@@ -112,15 +112,22 @@ CONFIG_ENV = "SYMBIONT_ZENOH_CONFIG"
 """A Zenoh configuration file (JSON5) to start from: TLS certificates, access control."""
 
 
-def zenoh_config(listen: Sequence[str] = (), connect: Sequence[str] = ()) -> zenoh.Config:
+def zenoh_config(
+    listen: Sequence[str] = (), connect: Sequence[str] = (), client: bool = False
+) -> zenoh.Config:
     """A peer that listens and connects only where told; no multicast or gossip scouting.
+
+    ``client``: a Zenoh client instead, which the peer it connects to routes for: a process
+    that must hear what other processes connected to the run send (``serve sensors`` hears
+    the robot's completions) is a client, since two peers connected to a third do not hear
+    each other without gossip scouting.
 
     With ``$SYMBIONT_ZENOH_CONFIG`` naming a Zenoh configuration file, that file is the
     start (its TLS and access-control sections apply); the endpoints and scouting are set
     here all the same."""
     path = os.environ.get(CONFIG_ENV)
     config = zenoh.Config.from_file(path) if path else zenoh.Config()
-    config.insert_json5("mode", '"peer"')
+    config.insert_json5("mode", '"client"' if client else '"peer"')
     config.insert_json5("scouting/multicast/enabled", "false")
     config.insert_json5("scouting/gossip/enabled", "false")
     config.insert_json5("listen/endpoints", json.dumps(list(listen)))
@@ -152,6 +159,7 @@ class ZenohBus(Subscribers):
         connect: Sequence[str] = (),
         sinks: Iterable[Sink] = (),
         settle_s: float = 30.0,
+        client: bool = False,
     ) -> None:
         super().__init__(tuple(sinks))
         self.cell = check_cell(cell)
@@ -160,7 +168,7 @@ class ZenohBus(Subscribers):
         self.settle_s = settle_s
         self.id = uuid.uuid4().hex[:12]
         try:
-            self.session = zenoh.open(zenoh_config(self.listen, self.connect))
+            self.session = zenoh.open(zenoh_config(self.listen, self.connect, client))
         except zenoh.ZError as e:
             where = ", ".join(self.listen + self.connect)
             raise BusError(f"zenoh: cannot open a session on {where}: {e}") from None

@@ -1,4 +1,4 @@
-"""One module of the cell in a process of its own: ``symbiont serve robot JOB --bus zenoh``.
+"""One module of the cell in a process of its own: ``symbiont serve robot|sensors JOB``.
 
 The run's process (``symbiont run JOB --bus zenoh --external robot``) leaves the named
 resource out of its simulated cell; this process plays it: it answers the ``Dispatch``es
@@ -6,21 +6,43 @@ for its resource with ``SubtaskStarted`` and ``SubtaskCompleted`` (``SimulatedRe
 drawing each attempt from the same seed it would have had in the run's process
 (``resource_seeds``), and follows the executive's clock (``ClockFollower``). The effects of
 its subtasks on the true world happen in the cell, which stays in the run's process.
+
+``serve sensors`` (the run given ``--external sensors``) plays the job's simulated sensor
+suite (``SimulatedSensors``, its noise drawn from ``seed``) over a world of its own: the
+state the run starts from (``PlanRequested``), changed by the EMT rows of each subtask
+completed (``PlanReady``/``PlanRevised``, ``SubtaskCompleted``) and by a dropped part
+(``FaultInjected`` ``drop``). It pushes a ``SensorReading`` of every sensor every
+``period_s`` of job time and whenever that world changes (sensors are pushed: the Monitor's
+``symbiont.monitoring.intake``).
 """
 
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 from symbiont.allocation.resources import Resources
 from symbiont.bus.clock import VirtualClock
 from symbiont.bus.errors import BusError
-from symbiont.bus.messages import JobAborted, JobCompleted, Message
+from symbiont.bus.messages import (
+    FaultInjected,
+    JobAborted,
+    JobCompleted,
+    Message,
+    PlanReady,
+    PlanRequested,
+    PlanRevised,
+    SensorReading,
+    SubtaskCompleted,
+)
 from symbiont.bus.zenoh import ZenohBus
-from symbiont.execution.cell import Scheduler, SimulatedResource
+from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
+from symbiont.execution.convert import conditions_from, patterns_from
 from symbiont.execution.run import resource_seeds
 from symbiont.execution.sync import ClockFollower
+from symbiont.monitoring.sensor_model import SensorModel
+from symbiont.monitoring.simulated import SimulatedSensors
+from symbiont.planning.steps import deleted_by
 
 
 def serve_resource(
@@ -53,6 +75,86 @@ def serve_resource(
 
     bus.subscribe(Message, follow)
     SimulatedResource(chosen[0], bus, scheduler, random.Random(seeds[name]), lambda _: None)
+    return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
+
+
+def serve_sensors(
+    bus: ZenohBus,
+    model: SensorModel,
+    seed: int = 0,
+    *,
+    period_s: float = 1.0,
+    say: Callable[[str], None] = lambda _: None,
+    idle_rounds: int | None = None,
+) -> str:
+    """Push the readings of the simulated suite of ``model`` until the job ends (see above)."""
+    name = "sensors"
+    clock = VirtualClock()
+    scheduler = Scheduler(clock, bus)
+    ended: list[Message] = []
+    world: list[SimulatedWorld] = []
+    rows: dict[int, list[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]]] = {}
+    suite = SimulatedSensors(
+        model, lambda: world[0].true_state if world else (), random.Random(seed)
+    )
+
+    def push() -> None:
+        if world:
+            for sensor, value in suite.read().items():
+                bus.publish(
+                    SensorReading(time_s=clock.now(), sender=name, sensor=sensor, value=value)
+                )
+
+    def tick() -> None:  # the suite's rate, in job time
+        push()
+        scheduler.after(period_s, tick)
+
+    def follow(m: Message) -> None:
+        if m.time_s > clock.now():
+            clock.advance_to(m.time_s)
+        if isinstance(m, JobCompleted | JobAborted):
+            ended.append(m)
+        elif isinstance(m, PlanRequested) and not world:
+            world.append(SimulatedWorld(conditions_from(m.state, "PlanRequested.state")))
+            tick()
+        elif isinstance(m, PlanReady | PlanRevised):
+            emt = iter(m.emt)
+            for sub in m.task_tree.subtasks:
+                rows[sub.id] = [
+                    (r.preconditions, r.add, r.delete) for r in (next(emt) for _ in sub.elements)
+                ]
+        elif isinstance(m, SubtaskCompleted) and m.outcome != "failure" and world:
+            _perform(world[0], rows.get(m.subtask_id, ()))
+            push()
+        elif isinstance(m, FaultInjected) and m.kind == "drop" and world:
+            world[0].drop()
+            push()
+
+    bus.subscribe(Message, follow)
+    return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
+
+
+def _perform(
+    world: SimulatedWorld,
+    rows: Iterable[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]],
+) -> None:
+    """A subtask done: its rows change the world, up to one that cannot happen in it."""
+    for pre, add, delete in rows:
+        if not all(deleted_by(p, world.true_state) for p in patterns_from(pre, "EMT")):
+            return
+        world.perform(patterns_from(delete, "EMT"), conditions_from(add, "EMT"))
+
+
+def _serve(
+    bus: ZenohBus,
+    name: str,
+    clock: VirtualClock,
+    scheduler: Scheduler,
+    ended: list[Message],
+    say: Callable[[str], None],
+    idle_rounds: int | None,
+) -> str:
+    """Announce ``name``, follow the executive's clock until the job ends; how it ended."""
     follower = ClockFollower(bus, scheduler, (name,))
     bus.announce(name)
     say(f"{name}: serving on {bus.describe()}")

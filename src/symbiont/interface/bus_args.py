@@ -92,8 +92,10 @@ def cell_name(args: argparse.Namespace, job: str) -> str:
     return args.cell or re.sub(r"[^A-Za-z0-9_.-]+", "_", job).strip("._") or "cell"
 
 
-def open_bus(args: argparse.Namespace, job: str) -> Any:
+def open_bus(args: argparse.Namespace, job: str, client: bool = False) -> Any:
     """The transport the options ask for; ``None`` (after saying why) if it cannot open.
+
+    ``client``: a Zenoh client that the process it connects to routes for (``zenoh_config``).
 
     The result is a context manager that closes the transport.
     """
@@ -106,7 +108,9 @@ def open_bus(args: argparse.Namespace, job: str) -> Any:
 
     listen = args.listen or ([] if args.connect else [DEFAULT_ENDPOINT])
     try:
-        return ZenohBus(cell_name(args, job), listen=listen, connect=args.connect or [])
+        return ZenohBus(
+            cell_name(args, job), listen=listen, connect=args.connect or [], client=client
+        )
     except BusError as e:
         print(f"symbiont: {e}", file=sys.stderr)
         return None

@@ -35,8 +35,9 @@ def run_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-SERVABLE = ("robot", "human")
-"""The modules ``serve`` runs alone today: the resources of the simulated cell."""
+SERVABLE = ("robot", "human", "sensors")
+"""The modules ``serve`` runs alone today: the resources of the simulated cell and its
+sensor suite (pushing its readings)."""
 
 
 def add_serve_command(sub: Any, arguments: bool = True) -> None:
@@ -69,12 +70,24 @@ def run_serve(args: argparse.Namespace) -> int:
     if not args.connect and not args.listen:
         args.connect = ["tcp/127.0.0.1:7447"]  # the run's default endpoint; listen nowhere
     job = job_from_args(args)
-    resources = read_resources(resources_file(args, job))
-    bus = open_bus(args, job.name)
+    if args.module == "sensors":
+        from symbiont.errors import JobFileError
+        from symbiont.monitoring.sensors import read_sensor_model
+
+        if job.inputs.sensors is None:
+            raise JobFileError(str(job.inputs.rules or "job"), 1, 1, "expected a sensors file")
+        model = read_sensor_model(job.inputs.sensors)
+    else:
+        resources = read_resources(resources_file(args, job))
+    bus = open_bus(args, job.name, client=args.module == "sensors" and not args.listen)
     if bus is None:
         return ExitCode.ENVIRONMENT
-    from symbiont.execution.serve import serve_resource
+    from symbiont.execution.serve import serve_resource, serve_sensors
 
     with bus:
-        print(serve_resource(bus, resources, args.module, args.seed, say=print), flush=True)
+        if args.module == "sensors":
+            ended = serve_sensors(bus, model, args.seed, say=print)
+        else:
+            ended = serve_resource(bus, resources, args.module, args.seed, say=print)
+        print(ended, flush=True)
     return ExitCode.OK
