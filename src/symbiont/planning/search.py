@@ -453,8 +453,8 @@ def _project(
 ) -> tuple[list[GroundAction], int, State, Goal, Goal]:
     """``actions``, ``state`` and the goals over the atoms the actions and goals mention only.
 
-    No other atom is required, added or tested, so the searches over the projection and over
-    the whole task expand the same states, and a path is the same action numbers in both.
+    No other atom is required, added or tested, so the projection has the same state space and
+    the same plans (in the same action numbers); only ties may be broken in another order.
     """
     number: dict[int, int] = {}
     for a in actions:
