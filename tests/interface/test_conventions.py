@@ -61,6 +61,24 @@ def test_dash_is_standard_input_and_output(tmp_path: Path) -> None:
     assert done.returncode == 0 and done.stdout.startswith("ok: 119 actions")
 
 
+def test_dash_is_standard_input_for_every_file_read(tmp_path: Path) -> None:
+    state = (REPO / "examples" / "sussman" / "state.txt").read_text(encoding="utf-8")
+    rules = str(REPO / "examples" / "sussman" / "rules.txt")
+    done = symbiont("plan", "--rules", rules, "--state", "-", "--goal", "Tower(A,B,C)",
+                    "--planner", "backtrack", stdin=state)  # fmt: skip
+    assert done.returncode == 0 and "Achieve_tower(A,B,C)" in done.stdout, done.stderr
+    broken = symbiont("plan", "--rules", rules, "--state", "-", "--goal", "Tower(A,B,C)",
+                      stdin="On(C,A\n")  # fmt: skip
+    assert broken.returncode == 2 and broken.stderr.startswith("-:2:1: expected"), broken.stderr
+    twice = symbiont("plan", "--rules", "-", "--state", "-", "--goal", "Tower(A,B,C)",
+                     stdin=Path(rules).read_text(encoding="utf-8"))  # fmt: skip
+    assert twice.returncode == 2 and "standard input once" in twice.stderr, twice.stderr
+    scenario = (REPO / CRANFIELD / "scenarios" / "drop-lever.toml").read_text(encoding="utf-8")
+    run = symbiont("run", CRANFIELD, "--approve", "--scenario", "-", "--runs", str(tmp_path),
+                   stdin=scenario)  # fmt: skip
+    assert run.returncode == 2 and "'symbiont resume' can read it again" in run.stderr
+
+
 def test_run_report_on_standard_output_and_the_rest_on_standard_error(tmp_path: Path) -> None:
     done = symbiont("run", CRANFIELD, "--approve", "--report", "-", "--runs", str(tmp_path))
     assert done.returncode == 0, done.stderr

@@ -229,8 +229,8 @@ CASES = [
     Case("job-does-not-exist.toml", "job", J, 1, 1, "a file", "found none at this path"),
     Case("job-invalid-toml.toml", "job", J, 2, 30, "valid TOML", "Illegal character"),
     Case("job-unknown-key.toml", "job", J, 5, 1,
-         "one of difficulties, durations, goal, goal_file, learned, name, recovery, resources,"
-         " rules, sensors, state, task_tree, types",
+         "one of difficulties, durations, goal, goal_file, learned, name, planner, recovery,"
+         " resources, rules, sensors, state, task_tree, types",
          "found the key 'difficulty'"),
     Case("job-missing-rules-key.toml", "job", J, 1, 1, "a 'rules' key", "found none"),
     Case("job-rules-not-a-string.toml", "job", J, 1, 9, "a string for 'rules'", "found an array"),

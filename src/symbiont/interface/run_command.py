@@ -500,8 +500,20 @@ def _files(args: argparse.Namespace, resources: Path, state: Any) -> list[tuple[
     return files
 
 
+_FILE_FLAGS = ("rules", "state", "goal_file", "types", "difficulties", "resources", "scenario",
+               "truth", "learn")  # fmt: skip
+
+
 def refused(args: argparse.Namespace, job: Any) -> str:
     """Why a flag given cannot take effect with the others and the job, or ''."""
+    piped = [name for name in _FILE_FLAGS if str(getattr(args, name, None)) == "-"]
+    if piped:
+        flag = "--" + piped[0].replace("_", "-")
+        return (
+            f"{flag} - cannot be used with run: its journal names every input file so that"
+            " 'symbiont resume' can read it again, and standard input cannot be; save it to a"
+            " file"
+        )
     monitored = not args.no_monitor and job.inputs.sensors is not None
     if args.decide and not monitored:
         why = "--no-monitor" if args.no_monitor else "the job has no sensor model (sensors = ...)"

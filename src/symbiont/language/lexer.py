@@ -47,6 +47,22 @@ class Token(NamedTuple):  # immutable like the dataclasses, and cheaper to make 
 _PUNCTUATION = {"(": TokenKind.LPAREN, ")": TokenKind.RPAREN, ",": TokenKind.COMMA}
 
 
+_STDIN_READ: list[bool] = []
+
+
+def read_stdin(limit: int, error: type[InputError] = InputError) -> bytes:
+    """Standard input's bytes, at most ``limit``, for a file named ``-`` (once per process)."""
+    import sys
+
+    if _STDIN_READ:
+        raise error("-", 1, 1, "expected standard input once, found '-' for a second file")
+    _STDIN_READ.append(True)
+    data = sys.stdin.buffer.read(limit + 1)
+    if len(data) > limit:
+        raise error("-", 1, 1, f"expected a file of at most {limit} bytes, found more")
+    return data
+
+
 class Source:
     """The text of one input file and the means to turn an offset into a place."""
 
@@ -65,11 +81,14 @@ class Source:
         """Read a UTF-8 text file, an ``error`` with its place if it is not one.
 
         A missing or unreadable file is an ``unreadable`` error (by default ``error`` too).
+        ``-`` is standard input (read once: a second ``-`` in one command is an error).
         """
         path = Path(path)
         name = str(path)
         missing = unreadable or error
         limit = limits().max_file_bytes
+        if name == "-":
+            return cls.decode(name, read_stdin(limit, error), error)
         try:
             info = path.stat()
             if stat.S_ISDIR(info.st_mode):
