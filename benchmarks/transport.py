@@ -7,8 +7,12 @@ another Zenoh session in another process (p50, p99), the publish throughput of o
 subscriber in another process (messages/s, none lost), and the whole Cranfield run in
 virtual time in-process, on Zenoh in one process, and on Zenoh with the robot in a process of
 its own (``symbiont serve robot``). Writes ``benchmarks/results/transport.json``.
-Targets (issue 11): p50 round trip <= 1 ms on Zenoh; the one-process Zenoh run within 3x the
-in-process run's wall time.
+And the sensor stream: an external sensor process (``zenoh`` and the standard library only,
+as ``examples/adapters/sensors.py``) publishing ``SensorReading``s at ``--sensor-rate`` per
+second for ``--sensor-seconds``, counted as delivered messages at a ``ZenohBus`` receiver.
+Targets (issue 11): p50 round trip <= 1 ms on Zenoh; 10,000 SensorReadings/s from an external
+sensor process with none lost; the one-process Zenoh run within 3x the in-process run's wall
+time.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from pathlib import Path
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.bus import InProcessBus
-from symbiont.bus.messages import GoalGiven, JobAborted, Message, PlanFailed
+from symbiont.bus.messages import GoalGiven, JobAborted, Message, PlanFailed, SensorReading
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
 from symbiont.execution.run import run_job
 from symbiont.job import load_job, read_job_file
@@ -49,6 +53,72 @@ while count[0] < int(sys.argv[2]):
 print(count[0], flush=True)
 bus.close()
 """
+
+
+SENSOR = """
+import json, sys, time, zenoh
+endpoint, rate, seconds = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+config = zenoh.Config()
+config.insert_json5("mode", '"client"')
+config.insert_json5("scouting/multicast/enabled", "false")
+config.insert_json5("connect/endpoints", json.dumps([endpoint]))
+session = zenoh.open(config)
+token = session.liveliness().declare_token("symbiont/bench/@module/sensors")
+publisher = session.declare_publisher(
+    "symbiont/bench/SensorReading", congestion_control=zenoh.CongestionControl.BLOCK
+)
+sys.stdin.readline()  # go
+total, start = int(rate * seconds), time.perf_counter()
+for i in range(total):
+    due = start + i / rate
+    while time.perf_counter() < due:
+        pass
+    reading = {"type": "SensorReading", "time_s": i / rate, "sender": "sensors",
+               "sensor": "tactile", "value": i % 2}
+    publisher.put(json.dumps(reading, separators=(",", ":")).encode(),
+                  attachment=f"sensors:{i + 1}".encode())
+print(total, time.perf_counter() - start, flush=True)
+sys.stdin.readline()
+"""
+
+
+def sensor_stream(rate: float, seconds: float) -> dict[str, float]:
+    """Readings from an external sensor process at ``rate``/s, counted where they arrive."""
+    endpoint = free_endpoint()
+    with ZenohBus("bench", listen=[endpoint]) as bus:
+        got: list[SensorReading] = []
+        bus.subscribe(SensorReading, got.append)
+        sensor = subprocess.Popen(
+            [sys.executable, "-c", SENSOR, endpoint, str(rate), str(seconds)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        assert sensor.stdin is not None and sensor.stdout is not None
+        while "sensors" not in bus.present():
+            bus.wait(0.1)
+        sensor.stdin.write("go\n")
+        sensor.stdin.flush()
+        total = int(rate * seconds)
+        quiet = 0
+        while len(got) < total and quiet < 50:  # 5 s with nothing more: the rest is lost
+            before = len(got)
+            bus.wait(0.1)
+            bus.run_until_idle()
+            quiet = quiet + 1 if len(got) == before else 0
+        sent, sending_s = sensor.stdout.readline().split()
+        sensor.stdin.write("done\n")
+        sensor.stdin.flush()
+        sensor.wait(timeout=60)
+    return {
+        "sensor_readings_sent": int(sent),
+        "sensor_send_per_s": int(sent) / float(sending_s),
+        "sensor_readings_received": len(got),
+        "sensor_readings_lost": int(sent) - len(got),
+        "sensor_readings_in_order": float(
+            all(a.time_s < b.time_s for a, b in zip(got, got[1:], strict=False))
+        ),
+    }
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -148,6 +218,9 @@ def main() -> int:
     p.add_argument("--round-trips", type=int, default=2000)
     p.add_argument("--messages", type=int, default=20000)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--sensor-rate", type=float, default=10_000.0)
+    p.add_argument("--sensor-seconds", type=float, default=3.0)
+    p.add_argument("--only-zenoh", action="store_true", help="the round trip and the sensors")
     args = p.parse_args()
     local = in_process_round_trip(args.round_trips)
     figures: dict[str, float] = {
@@ -163,8 +236,10 @@ def main() -> int:
     bus.run_until_idle()
     figures["in_process_publish_per_s"] = args.messages / (time.perf_counter() - t)
     figures.update(zenoh_figures(args.round_trips, args.messages))
-    figures.update(whole_runs(args.repeats))
-    figures["zenoh_run_over_in_process"] = figures["run_zenoh_s"] / figures["run_in_process_s"]
+    figures.update(sensor_stream(args.sensor_rate, args.sensor_seconds))
+    if not args.only_zenoh:
+        figures.update(whole_runs(args.repeats))
+        figures["zenoh_run_over_in_process"] = figures["run_zenoh_s"] / figures["run_in_process_s"]
     for k, v in figures.items():
         print(f"{k:34} {v:12.3f}")
     write_results(HERE / "results" / "transport.json", {"machine": machine(), "figures": figures})
