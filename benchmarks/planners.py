@@ -29,6 +29,7 @@ import importlib.util
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -76,7 +77,11 @@ def run_process(
     standard output goes to ``stdout`` if given."""
     start = time.perf_counter()
     with tempfile.TemporaryFile() as err, open(stdout or os.devnull, "wb") as out:
-        proc = subprocess.Popen(cmd, stdout=out, stderr=err, cwd=cwd, env=CHILD_ENV)
+        # a session of its own, so that a timeout ends Fast Downward's search process too
+        # (the driver script's child, which outlives a killed driver)
+        proc = subprocess.Popen(
+            cmd, stdout=out, stderr=err, cwd=cwd, env=CHILD_ENV, start_new_session=True
+        )
         deadline = start + timeout
         status: int | None = None
         rusage = None
@@ -86,7 +91,7 @@ def run_process(
                 status, rusage = os.waitstatus_to_exitcode(code), usage
                 break
             if time.perf_counter() > deadline:
-                proc.kill()
+                os.killpg(proc.pid, signal.SIGKILL)
                 _, _, rusage = os.wait4(proc.pid, 0)
                 break
             time.sleep(0.005)
