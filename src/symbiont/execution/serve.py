@@ -38,11 +38,16 @@ from symbiont.bus.messages import (
 from symbiont.bus.zenoh import ZenohBus
 from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
 from symbiont.execution.convert import conditions_from, patterns_from
+from symbiont.execution.monitor import AutomatedMonitor, MonitorOptions
 from symbiont.execution.run import resource_seeds
 from symbiont.execution.sync import ClockFollower
+from symbiont.execution.wiring import who_else
+from symbiont.job import Job
+from symbiont.monitoring.intake import LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.steps import deleted_by
+from symbiont.recovery.fixes import PlanFixes
 
 
 def serve_resource(
@@ -131,6 +136,44 @@ def serve_sensors(
             push()
 
     bus.subscribe(Message, follow)
+    return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
+
+
+def serve_monitor(
+    bus: ZenohBus,
+    job: Job,
+    resources: Resources,
+    model: SensorModel,
+    fixes: PlanFixes,
+    options: MonitorOptions | None = None,
+    *,
+    say: Callable[[str], None] = lambda _: None,
+    idle_rounds: int | None = None,
+) -> str:
+    """The Automated Monitor (Section 3) in a process of its own, on pushed readings.
+
+    It needs the sensors in a process of their own too (``serve sensors``): it judges their
+    ``SensorReading``s (``monitoring.intake``), asks the human and the DTA across the bus,
+    and answers the executive's ``GoalCheckRequested``. The cell cannot be inspected from
+    here: the goal is checked in the world model."""
+    name = "monitor"
+    clock = VirtualClock()
+    scheduler = Scheduler(clock, bus)
+    ended: list[Message] = []
+
+    def follow(m: Message) -> None:
+        if m.time_s > clock.now():
+            clock.advance_to(m.time_s)
+        if isinstance(m, JobCompleted | JobAborted):
+            ended.append(m)
+
+    bus.subscribe(Message, follow)  # first: the clock is at the message's time
+    options = options or MonitorOptions()
+    intake = LatestReadings(bus, clock, model, options.stale_s)
+    AutomatedMonitor(
+        bus, clock, scheduler, job, model, intake, fixes, options,
+        who_else=lambda elements, now_on: who_else(resources, elements, now_on),
+    )  # fmt: skip
     return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
 
 

@@ -19,6 +19,7 @@ from symbiont.allocation.learning import Learner, Observation, observation_of
 from symbiont.allocation.resources import Resource, Resources
 from symbiont.bus.bus import Bus, InProcessBus, Transport
 from symbiont.bus.clock import Clock, VirtualClock
+from symbiont.bus.errors import BusError
 from symbiont.bus.messages import (
     EXECUTIVE,
     AllocationProposed,
@@ -301,7 +302,9 @@ def wire(
             random.Random(rng.random()),
             actions=[r.name for r in job.problem.rules],
         )
-    if monitoring is not None and sensors is not None and watching:
+    if "monitor" in external and "sensors" not in external:
+        raise BusError("--external monitor needs --external sensors: it reads pushed readings")
+    if monitoring is not None and sensors is not None and watching and "monitor" not in external:
         # sensors in a process of their own push their readings (monitoring.intake)
         read: SimulatedSensors | LatestReadings = sensors
         if "sensors" in external:
@@ -309,7 +312,7 @@ def wire(
         monitor = AutomatedMonitor(
             bus, clock, scheduler, job, monitoring.model, read,
             monitoring.fixes or PlanFixes(), monitoring.options, learn,
-            who_else=lambda elements, now_on: _who_else(resources, elements, now_on),
+            who_else=lambda elements, now_on: who_else(resources, elements, now_on),
             inspect=None if read is not sensors else (
                 lambda goal: satisfy(world.true_state, goal, unifier, {}) is not None
             ),  # the cell is inspected where its sensors are
@@ -409,7 +412,7 @@ def resource_seeds(cell: Iterable[Resource], rng: random.Random) -> dict[str, fl
     return {r.name: rng.random() for r in cell}
 
 
-def _who_else(resources: Resources, elements: tuple[str, ...], now_on: str) -> tuple[str, ...]:
+def who_else(resources: Resources, elements: tuple[str, ...], now_on: str) -> tuple[str, ...]:
     """The resources other than ``now_on`` that may do a subtask of these actions."""
     names = {e.split("(", 1)[0] for e in elements}
     out = []

@@ -35,9 +35,9 @@ def run_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-SERVABLE = ("robot", "human", "sensors")
-"""The modules ``serve`` runs alone today: the resources of the simulated cell and its
-sensor suite (pushing its readings)."""
+SERVABLE = ("robot", "human", "sensors", "monitor")
+"""The modules ``serve`` runs alone today: the resources of the simulated cell, its sensor
+suite (pushing its readings) and the Automated Monitor (on those readings)."""
 
 
 def add_serve_command(sub: Any, arguments: bool = True) -> None:
@@ -70,23 +70,32 @@ def run_serve(args: argparse.Namespace) -> int:
     if not args.connect and not args.listen:
         args.connect = ["tcp/127.0.0.1:7447"]  # the run's default endpoint; listen nowhere
     job = job_from_args(args)
-    if args.module == "sensors":
+    if args.module in ("sensors", "monitor"):
         from symbiont.errors import JobFileError
         from symbiont.monitoring.sensors import read_sensor_model
 
         if job.inputs.sensors is None:
             raise JobFileError(str(job.inputs.rules or "job"), 1, 1, "expected a sensors file")
         model = read_sensor_model(job.inputs.sensors)
-    else:
+    if args.module != "sensors":
         resources = read_resources(resources_file(args, job))
-    bus = open_bus(args, job.name, client=args.module == "sensors" and not args.listen)
+    # a module that must hear the other served modules is a client the run routes for
+    client = args.module in ("sensors", "monitor") and not args.listen
+    bus = open_bus(args, job.name, client=client)
     if bus is None:
         return ExitCode.ENVIRONMENT
-    from symbiont.execution.serve import serve_resource, serve_sensors
+    from symbiont.execution.serve import serve_monitor, serve_resource, serve_sensors
 
     with bus:
         if args.module == "sensors":
             ended = serve_sensors(bus, model, args.seed, say=print)
+        elif args.module == "monitor":
+            from symbiont.recovery.fixes import PlanFixes, read_plan_fixes
+
+            fixes = PlanFixes()
+            if job.inputs.recovery is not None:
+                fixes = read_plan_fixes(job.inputs.recovery, job.problem.types, job.problem.rules)
+            ended = serve_monitor(bus, job, resources, model, fixes, say=print)
         else:
             ended = serve_resource(bus, resources, args.module, args.seed, say=print)
         print(ended, flush=True)
