@@ -270,6 +270,10 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     if external and args.bus != "zenoh":
         print("symbiont: --external needs --bus zenoh", file=sys.stderr)
         return ExitCode.BAD_INPUT
+    if "monitor" in external and "sensors" not in external:
+        print("symbiont: --external monitor needs sensors too (it reads pushed readings)",
+              file=sys.stderr)  # fmt: skip
+        return ExitCode.BAD_INPUT
     bus = open_bus(args, job.name)
     if bus is None:
         return ExitCode.ENVIRONMENT
