@@ -297,6 +297,12 @@ class AutomatedMonitor:
         if self.running is run and not run.stopped and self._awaiting is None:
             self._check("continuing", self._continuing(run))
 
+    def _stop_waiting(self, m: SubtaskCompleted) -> None:
+        """The sensors have not all reported since ``m``: judge its ADD LIST without them."""
+        if self._awaiting is m:
+            self._awaiting, self._instant_over, self._settled = None, False, m
+            self.completed(m)
+
     def _settle(self) -> None:
         """The instant of a completion is over (an event at the same time runs after every
         process has seen it, ``execution.sync``): judge its ADD LIST once every sensor has
@@ -936,6 +942,9 @@ class AutomatedMonitor:
         if self.intake is not None and m is not self._settled:
             self._awaiting = m  # judged when the sensors have reported since (``_settle``)
             self.scheduler.after(0.0, self._settle)
+            # a sensor that never reports again (its process gone) is unknown by then
+            wait = self.options.stale_s + self.options.sample_s
+            self.scheduler.after(wait, lambda: self._stop_waiting(m))
             return
         self._settled = None
         if self.learn is not None:
