@@ -8,6 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from symbiont.job import Job, load_job, read_job_file
 from symbiont.language.lexer import Source
@@ -20,6 +21,11 @@ from symbiont.language.parser import (
 )
 from symbiont.language.terms import ObjectTypes
 from symbiont.planning.problem import PlanningProblem
+
+# No test asserts a wall-clock time (the brief): Hypothesis's 200 ms deadline per example is
+# one, and a loaded 2-core machine misses it (a FlakyFailure of the RunResumed round trip).
+settings.register_profile("symbiont", deadline=None, print_blob=True)
+settings.load_profile("symbiont")
 
 REPO = Path(__file__).resolve().parent.parent
 EXAMPLES = REPO / "examples"

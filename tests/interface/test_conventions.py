@@ -195,5 +195,5 @@ def test_gantt_on_standard_output_is_a_png_and_one_output_only(tmp_path: Path) -
     both = symbiont("run", CRANFIELD, "--approve", "--gantt", "-", "--report", "-")
     assert both.returncode == 2
     assert both.stderr.strip() == (
-        "symbiont run: --report - and --gantt -: one output only on standard output"
+        "--gantt:1:1: --report - and --gantt -: one output only on standard output"
     )

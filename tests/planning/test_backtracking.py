@@ -196,7 +196,7 @@ def test_exhausted_search_names_the_root_goal(problem_from: ProblemFactory) -> N
     assert result.status is PlanStatus.NO_PLAN
     assert result.reason == (
         "no plan found for Goal(Y): every alternative of the goal stack was tried (2.3.4)"
-        " after 2 goal-stack cycles and 1 dead ends; the first: step 1: no operator has an ADD"
+        " after 2 goal-stack cycles and 1 dead end; the first: step 1: no operator has an ADD"
         " LIST condition matching the goal Missing(X) (a precondition of Op); the goal stack is"
         " incomplete (2.3), so a plan may still exist (--planner search)"
     )

@@ -195,7 +195,8 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     args.planner = args.planner or job.inputs.planner or "goalstack"
     to_stdout = on_stdout(args)
     if len(to_stdout) > 1:
-        print(f"symbiont run: {' and '.join(to_stdout)}: one output only on standard output",
+        print(f"{to_stdout[-1].split()[0]}:1:1: {' and '.join(to_stdout)}: one output only on"
+              " standard output",
               file=sys.stderr)  # fmt: skip
         return ExitCode.BAD_INPUT
     if args.runs is not None and any(
@@ -218,7 +219,8 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     console = Console(file=stream, highlight=False, soft_wrap=not stream.isatty())
     wrong = _web_flags_wrong(args, resources.names) or refused(args, job)
     if wrong:
-        print(f"symbiont run: {wrong}", file=sys.stderr)
+        flag = wrong.split(" ", 1)[0].rstrip(":")  # every reason starts with its flag
+        print(f"{flag}:1:1: {wrong}", file=sys.stderr)  # placed, as bad input is (issue 15)
         return ExitCode.BAD_INPUT
     if not args.approve and not args.override and not args.web and not sys.stdin.isatty():
         print(
