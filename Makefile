@@ -17,7 +17,7 @@ run: $(STAMP)
 	$(BIN)/symbiont run examples/cranfield --approve --gantt runs/cranfield-gantt.png --report runs/cranfield-report.json
 
 test: $(STAMP) browser
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto
 
 # The browser tests drive Debian's chromium (never a browser build of Playwright's): as root,
 # install it when missing; otherwise those tests skip and say why.
@@ -31,6 +31,8 @@ browser:
 
 soak: $(STAMP)
 	$(BIN)/python benchmarks/soak.py
+	SYMBIONT_FAULT_FREE_RUNS=500 $(BIN)/python -m pytest -q tests/execution/test_monitored_runs.py \
+		-k no_false_alarm
 	$(BIN)/python benchmarks/journal_soak.py
 
 # differential planner tests at scale (issue 9): 20,000 report jobs, 300 imported PDDL tasks,

@@ -67,9 +67,14 @@ def test_drop_lever_scenario_inserts_the_fix_and_completes(tmp_path: Path) -> No
     assert not s.disagreements
 
 
+FAULT_FREE_RUNS = int(os.environ.get("SYMBIONT_FAULT_FREE_RUNS", "50"))
+
+
 @pytest.mark.slow
 def test_no_false_alarm_on_fault_free_runs() -> None:
-    for seed in range(200):
+    """The first FAULT_FREE_RUNS seeds (50; ``make soak`` runs 500): no incident, no
+    disagreement with the cell, when nothing goes wrong."""
+    for seed in range(FAULT_FREE_RUNS):
         s = monitored(Scenario(), seed=seed)
         assert s.completed and not s.incidents, (seed, s.incidents)
         assert not s.disagreements
