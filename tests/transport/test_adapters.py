@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from test_external_robot import beside
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.messages import ApprovalRequested, Override
@@ -103,22 +104,11 @@ def adapters_run(
             )
             for c in commands
         ]
-        try:
-            for _ in range(600):
-                if {"robot", "sensors"} <= bus.present():
-                    break
-                bus.wait(0.1)
-            more = {} if approver is None else {"approver": approver}
-            s = run_job(
-                JOB, RESOURCES, seed=1, runs=tmp_path, bus=bus, external=("robot", "sensors"),
-                monitoring=Monitoring(MODEL, FIXES), **more,
-            )  # fmt: skip
-            outs = [p.communicate(timeout=60)[0] for p in started]
-        finally:
-            for p in started:
-                if p.poll() is None:
-                    p.kill()
-                    p.wait()
+        more = {} if approver is None else {"approver": approver}
+        s, outs = beside(
+            bus, started, ("robot", "sensors"), seed=1, runs=tmp_path,
+            monitoring=Monitoring(MODEL, FIXES), **more,
+        )  # fmt: skip
     return s, outs
 
 

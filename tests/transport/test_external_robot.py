@@ -12,6 +12,7 @@ import subprocess
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from test_same_run import DROP, outcome
@@ -37,14 +38,15 @@ FIXES = read_plan_fixes(
 SEED = 3
 
 
-def serve_robot(endpoint: str) -> subprocess.Popen[str]:
+def serve(module: str, endpoint: str) -> subprocess.Popen[str]:
+    """``symbiont serve MODULE`` of the Cranfield job, connected to ``endpoint``."""
     return subprocess.Popen(
         [
             sys.executable,
             "-m",
             "symbiont.interface.cli",
             "serve",
-            "robot",
+            module,
             str(EXAMPLES / "cranfield"),
             "--connect",
             endpoint,
@@ -57,6 +59,29 @@ def serve_robot(endpoint: str) -> subprocess.Popen[str]:
         stderr=subprocess.STDOUT,
         text=True,
     )
+
+
+def serve_robot(endpoint: str) -> subprocess.Popen[str]:
+    return serve("robot", endpoint)
+
+
+def beside(
+    bus: ZenohBus, started: list[subprocess.Popen[str]], modules: tuple[str, ...], **run: Any
+) -> tuple[RunSummary, list[str]]:
+    """The Cranfield run on ``bus`` with ``modules`` external, once they are present, and
+    the output of the processes ``started`` beside it (killed if they outlive it)."""
+    try:
+        for _ in range(600):  # a Python process starting on a loaded machine
+            if set(modules) <= bus.present():
+                break
+            bus.wait(0.1)
+        s = run_job(JOB, RESOURCES, bus=bus, external=modules, **run)
+        return s, [p.communicate(timeout=60)[0] for p in started]
+    finally:
+        for p in started:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
 
 
 @pytest.fixture

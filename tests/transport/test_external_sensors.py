@@ -11,12 +11,10 @@ Automated Monitor in a process of its own too (``serve monitor``, on the pushed 
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from test_external_robot import FIXES, JOB, MODEL, RESOURCES, SEED
+from test_external_robot import FIXES, JOB, MODEL, RESOURCES, SEED, beside, serve
 from test_same_run import DROP
 
 from symbiont.bus.log import read_events
@@ -25,30 +23,6 @@ from symbiont.bus.zenoh import ZenohBus, free_endpoint
 from symbiont.execution.monitor import MonitorOptions
 from symbiont.execution.run import Monitoring, run_job
 from symbiont.execution.scenario import read_scenario
-
-from conftest import EXAMPLES
-
-
-def serve(module: str, endpoint: str) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "symbiont.interface.cli",
-            "serve",
-            module,
-            str(EXAMPLES / "cranfield"),
-            "--connect",
-            endpoint,
-            "--cell",
-            "cranfield",
-            "--seed",
-            str(SEED),
-        ],  # fmt: skip
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
 
 
 @pytest.mark.parametrize(
@@ -62,21 +36,9 @@ def test_served_modules_end_the_drop_as_the_in_process_run(
     endpoint = free_endpoint()
     with ZenohBus("cranfield", listen=[endpoint]) as bus:
         started = [serve(module, endpoint) for module in external]
-        try:
-            for _ in range(600):
-                if set(external) <= bus.present():
-                    break
-                bus.wait(0.1)
-            s = run_job(
-                JOB, RESOURCES, seed=SEED, runs=tmp_path / "out", monitoring=monitoring,
-                bus=bus, external=external,
-            )  # fmt: skip
-            outs = [p.communicate(timeout=60)[0] for p in started]
-        finally:
-            for p in started:
-                if p.poll() is None:
-                    p.kill()
-                    p.wait()
+        s, outs = beside(
+            bus, started, external, seed=SEED, runs=tmp_path / "out", monitoring=monitoring
+        )
     assert s.completed and alone.completed, s.reason
     assert [b.subtask_id for b in s.bars] == [b.subtask_id for b in alone.bars]
     assert [b.resource for b in s.bars] == [b.resource for b in alone.bars]
