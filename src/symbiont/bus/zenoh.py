@@ -30,7 +30,9 @@ Delivery, where it differs from ``InProcessBus`` (docs/bus.md):
   is sent again when it is back.
 * **Bad payloads.** Text on a Symbiont key that is not a message, or a message on another
   type's key, is logged with its key (logger ``symbiont.bus.zenoh``) and dropped.
-* **Sinks** see every message of the cell -- from any process -- as it arrives.
+* **Sinks** see every message of the cell -- from any process: this bus's own as it sends
+  them (before they go out, so an event log written by a sink holds a Dispatch before any
+  reply to it can arrive: the journal's write-ahead rule), the others' as they arrive.
 
 Only loopback by default: a bus listens on ``tcp/127.0.0.1:7447`` (``listen``) or connects to
 given endpoints (``connect``); multicast and gossip scouting are off.
@@ -358,6 +360,8 @@ class ZenohBus(Subscribers):
                 reliability=zenoh.Reliability.RELIABLE,
             )
             self._publishers[name] = publisher
+        for sink in self._sinks:  # before it goes out: the journal's write-ahead rule (issue 12)
+            sink(message)
         self._sent += 1
         publisher.put(payload, attachment=f"{self.id}:{next(self._seq)}".encode())
 
@@ -407,8 +411,9 @@ class ZenohBus(Subscribers):
             LOG.warning("%s: dropped a %s sent on another type's key", arrival.key, name)
             return
         self.received += 1
-        for sink in self._sinks:
-            sink(message)
+        if not own:  # own messages went to the sinks when they were sent
+            for sink in self._sinks:
+                sink(message)
         self._pending.append((message, own))
 
     def _liveliness(self, key: str, alive: bool) -> None:
