@@ -635,8 +635,9 @@ def _print_summary(console: Console, s: RunSummary) -> None:
     for r, n in s.subtasks_per_resource().items():
         table.add_row(r, str(n), f"{busy[r]:.1f}")
     console.print(table)
+    took = "makespan" if s.completed else f"{s.outcome.value} after"  # no makespan unfinished
     console.print(
-        f"makespan {s.makespan_s:.1f} s (expected {s.expected_makespan_s:.1f} s),"
+        f"{took} {s.makespan_s:.1f} s (expected {s.expected_makespan_s:.1f} s),"
         f" {s.handovers} handovers, {len(s.bars)} subtasks, {s.messages} messages, seed {s.seed}"
     )
     for line in incident_lines(s):
