@@ -3,10 +3,11 @@
 Real subprocesses on loopback Zenoh. The sensors are pushed (issue 11): ``serve sensors``
 publishes the readings of the simulated suite at its rate and on every change of its world,
 and the run's Automated Monitor judges them by their age (``monitoring.intake``). With the
-drop-lever scenario the run ends as the in-process run does -- the same completed subtasks
-in the same order, the same incident -- except that the drop is seen when the reading
-changes rather than at the Monitor's next sample (never later). The same holds with the
-Automated Monitor in a process of its own too (``serve monitor``, on the pushed readings).
+drop-lever scenario (and fault-free) the run ends as the in-process run does -- the same
+completed subtasks in the same order, the same incident -- except that the drop is seen when
+the reading changes rather than at the Monitor's next sample (never later). The same holds
+with the Automated Monitor in a process of its own too (``serve monitor``, on the pushed
+readings).
 """
 
 from __future__ import annotations
@@ -56,3 +57,28 @@ def test_served_modules_end_the_drop_as_the_in_process_run(
     assert all("job completed" in out for out in outs)
     readings = [m for m in events if isinstance(m, SensorReading)]
     assert readings and {m.sender for m in readings} == {"sensors"}
+
+
+def test_served_robot_and_sensors_end_a_fault_free_run_as_the_in_process_run(
+    tmp_path: Path,
+) -> None:
+    """Fault-free, the pushed readings raise no alarm: the same subtasks in the same order on
+    the same resources, no incident, the same world model at the end (issue 11)."""
+    monitoring = Monitoring(MODEL, FIXES, MonitorOptions())
+    alone = run_job(JOB, RESOURCES, seed=SEED, runs=tmp_path / "in", monitoring=monitoring)
+    endpoint = free_endpoint()
+    external = ("robot", "sensors")
+    with ZenohBus("cranfield", listen=[endpoint]) as bus:
+        started = [serve(module, endpoint) for module in external]
+        s, outs = beside(
+            bus, started, external, seed=SEED, runs=tmp_path / "out", monitoring=monitoring
+        )
+    assert s.completed and alone.completed, s.reason
+    assert [(b.subtask_id, b.resource) for b in s.bars] == [
+        (b.subtask_id, b.resource) for b in alone.bars
+    ]
+    assert not s.incidents and not alone.incidents
+    assert s.world_model == alone.world_model
+    assert s.log is not None
+    assert not [m for m in read_events(s.log) if isinstance(m, Discrepancy)]
+    assert all("job completed" in out for out in outs)
