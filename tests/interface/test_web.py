@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import pytest
 
@@ -99,38 +99,35 @@ _FOCUSED = """() => { const e = document.activeElement;
           getComputedStyle(e).outlineStyle]; }"""
 
 
-def _tab_round(page: Any) -> tuple[list[str], list[str], list[str]]:
-    """Tab once round the page from the top: (every control shown, those focus never reached,
-    those it reached with no visible focus ring). A click handler on something Tab cannot
-    reach (a clickable ``div``) fails at once."""
+class TabRound(NamedTuple):
+    controls: list[str]
+    """Every control shown."""
+    order: list[str]
+    """The controls in the order Tab reached them."""
+    missed: list[str]
+    """Those focus never reached."""
+    unringed: list[str]
+    """Those it reached with no visible focus ring."""
+
+
+def _tab_round(page: Any) -> TabRound:
+    """Tab once round the page from the top. A click handler on something Tab cannot reach
+    (a clickable ``div``) fails at once."""
     controls, mouse_only = page.evaluate(_CONTROLS)
     assert mouse_only == [], f"clickable but not reachable by keyboard: {mouse_only}"
     page.locator("body").focus()
-    reached: dict[int, str] = {}
+    reached: dict[int, tuple[str, str]] = {}
     for _ in range(len(controls) + 1):
         page.keyboard.press("Tab")
         probe, name, outline = page.evaluate(_FOCUSED)
         if probe is not None:
-            reached.setdefault(int(probe), f"{name} ({outline})")
-    missed = [c for i, c in enumerate(controls) if i not in reached]
-    unringed = [r for r in reached.values() if r.endswith("(none)")]
-    return controls, missed, unringed
-
-
-def _tab_order(page: Any, presses: int) -> list[str]:
-    """The test ids focus reaches pressing Tab from the top, and whether focus is visible."""
-    page.locator("body").focus()
-    seen = []
-    for _ in range(presses):
-        page.keyboard.press("Tab")
-        seen.append(
-            page.evaluate(
-                "() => { const e = document.activeElement;"
-                " const o = getComputedStyle(e).outlineStyle;"
-                " return (e.dataset.testid || e.tagName) + (o === 'none' ? ' (no outline)' : ''); }"
-            )
-        )
-    return seen
+            reached.setdefault(int(probe), (name, outline))
+    return TabRound(
+        controls,
+        [name for name, _ in reached.values()],
+        [c for i, c in enumerate(controls) if i not in reached],
+        [f"{name} ({outline})" for name, outline in reached.values() if outline == "none"],
+    )
 
 
 def test_drop_lever_driven_entirely_from_the_page(
@@ -143,9 +140,9 @@ def test_drop_lever_driven_entirely_from_the_page(
     state = page.get_by_test_id("job-state")
     expect(state).to_have_text("awaiting approval")
     # every control can be reached with Tab, and shows where the focus is
-    order = _tab_order(page, 4)
+    controls, order, missed, unringed = _tab_round(page)  # all 85 overrides, Approve, ...
+    order = order[:4]
     assert order == ["override-1", "override-2", "override-3", "override-4"], order
-    controls, missed, unringed = _tab_round(page)  # all 85 overrides, Approve, the rest
     assert len(controls) > 85 and "approve" in controls, controls
     assert missed == [] and unringed == [], (missed, unringed)
     override = page.get_by_test_id("override-2")  # Grasp(Casing1): to the other resource
@@ -173,7 +170,7 @@ def test_drop_lever_driven_entirely_from_the_page(
     )
     assert shown_without_button == 0  # only the choices that can act are offered (issue 10)
     page.screenshot(path=tmp_path / "question.png")
-    controls, missed, unringed = _tab_round(page)  # the choices can be reached by keyboard
+    controls, _, missed, unringed = _tab_round(page)  # the choices can be reached by keyboard
     assert "decision-replan" in controls and missed == [] and unringed == [], (missed, unringed)
     replan.click()
     # the revised plan is approved in the page too (3.3)

@@ -44,6 +44,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from symbiont.errors import InputError
 from symbiont.interface.bus_args import (
     WAIT_DEFAULT_S,
     add_bus_arguments,
@@ -217,11 +218,8 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     # piped: no wrapping; with the report on standard output, everything else on standard error
     stream = sys.stderr if to_stdout else sys.stdout
     console = Console(file=stream, highlight=False, soft_wrap=not stream.isatty())
-    wrong = _web_flags_wrong(args, resources.names) or refused(args, job)
-    if wrong:
-        flag = wrong.split(" ", 1)[0].rstrip(":")  # every reason starts with its flag
-        print(f"{flag}:1:1: {wrong}", file=sys.stderr)  # placed, as bad input is (issue 15)
-        return ExitCode.BAD_INPUT
+    _check_web_flags(args, resources.names)  # bad input placed at the flag (issue 15)
+    check_refused(args, job)
     if not args.approve and not args.override and not args.web and not sys.stdin.isatty():
         print(
             "symbiont: run needs the human's approval (3.3): pass --approve, or run it in a"
@@ -414,15 +412,23 @@ def _output(write: Any, path: Path, what: str) -> bool:
     return True
 
 
-def _web_flags_wrong(args: argparse.Namespace, resources: tuple[str, ...]) -> str:
-    """Why the web flags do not go together ("" when they do)."""
+def _check_web_flags(args: argparse.Namespace, resources: tuple[str, ...]) -> None:
+    """Bad input placed at the flag when the web flags do not go together."""
     if args.human == "web" and not args.web:
-        return "--human web needs --web (the person reports Done / Failed at the page)"
+        raise _flag(
+            "--human", "--human web needs --web (the person reports Done / Failed at the page)"
+        )
     if args.decide == "web" and not args.web:
-        return "--decide web needs --web"
+        raise _flag("--decide", "--decide web needs --web")
     if args.human == "web" and "human" not in resources:
-        return f"--human web: the resources ({', '.join(resources)}) have no 'human'"
-    return ""
+        raise _flag(
+            "--human", f"--human web: the resources ({', '.join(resources)}) have no 'human'"
+        )
+
+
+def _flag(flag: str, message: str) -> InputError:
+    """Bad input placed at a flag: ``--decide:1:1: --decide has no effect: ...``."""
+    return InputError(flag, 1, 1, message)
 
 
 def _web(args: argparse.Namespace, job: str, resources: tuple[str, ...]) -> WebInterface:
@@ -510,33 +516,42 @@ _FILE_FLAGS = ("rules", "state", "goal_file", "types", "difficulties", "resource
                "truth", "learn")  # fmt: skip
 
 
-def refused(args: argparse.Namespace, job: Any) -> str:
-    """Why a flag given cannot take effect with the others and the job, or ''."""
+def check_refused(args: argparse.Namespace, job: Any) -> None:
+    """Bad input placed at the first flag given that cannot take effect with the others and
+    the job."""
     piped = [name for name in _FILE_FLAGS if str(getattr(args, name, None)) == "-"]
     if piped:
         flag = "--" + piped[0].replace("_", "-")
-        return (
+        raise _flag(
+            flag,
             f"{flag} - cannot be used with run: its journal names every input file so that"
             " 'symbiont resume' can read it again, and standard input cannot be; save it to a"
-            " file"
+            " file",
         )
     monitored = not args.no_monitor and job.inputs.sensors is not None
     if args.decide and not monitored:
         why = "--no-monitor" if args.no_monitor else "the job has no sensor model (sensors = ...)"
-        return f"--decide has no effect: no Automated Monitor asks anything ({why})"
+        raise _flag(
+            "--decide", f"--decide has no effect: no Automated Monitor asks anything ({why})"
+        )
     if args.scenario and job.inputs.sensors is None:
-        return "--scenario needs the job's sensor model (sensors = ...) to simulate the faults"
+        raise _flag(
+            "--scenario",
+            "--scenario needs the job's sensor model (sensors = ...) to simulate the faults",
+        )
     zenoh = [f for f, given in (("--cell", args.cell is not None), ("--listen", args.listen),
                                 ("--connect", args.connect)) if given]  # fmt: skip
     if zenoh and args.bus != "zenoh":
-        return f"{zenoh[0]} has no effect: the modules are on one in-process bus (--bus zenoh)"
+        raise _flag(
+            zenoh[0],
+            f"{zenoh[0]} has no effect: the modules are on one in-process bus (--bus zenoh)",
+        )
     if args.wait != WAIT_DEFAULT_S and not args.external:
-        return "--wait has no effect: no module is external (--external MODULES)"
+        raise _flag("--wait", "--wait has no effect: no module is external (--external MODULES)")
     web = [f for f, given in (("--host", args.host != HOST_DEFAULT), ("--port", args.port !=
            PORT_DEFAULT), ("--token", args.token is not None)) if given]  # fmt: skip
     if web and not args.web:
-        return f"{web[0]} has no effect: no web page is served (--web)"
-    return ""
+        raise _flag(web[0], f"{web[0]} has no effect: no web page is served (--web)")
 
 
 def _monitoring(args: argparse.Namespace, job: Any) -> Any:
