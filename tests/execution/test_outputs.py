@@ -14,7 +14,7 @@ from symbiont.execution.run import Monitoring, run_job
 from symbiont.execution.scenario import read_scenario
 from symbiont.execution.timeline import timeline_of
 from symbiont.interface.gantt import draw_gantt
-from symbiont.interface.run_command import report_json
+from symbiont.interface.run_outputs import report_json
 from symbiont.monitoring.sensors import read_sensor_model
 from symbiont.recovery.fixes import read_plan_fixes
 

@@ -244,7 +244,7 @@ def _plan(args: argparse.Namespace) -> int:
     job = job_from_args(args)
     args.planner = args.planner or job.inputs.planner or "goalstack"  # the flag, the job's
     if args.output is not None and str(args.output) != "-":
-        from symbiont.interface.run_command import check_output
+        from symbiont.interface.run_outputs import check_output
 
         check_output(args.output)  # before planning, not after
     defaults = Limits()

@@ -185,13 +185,8 @@ def _resume(
     from symbiont.interface.capabilities_command import open_learned
     from symbiont.interface.interrupts import signals_to
     from symbiont.interface.job_args import job_from_args
-    from symbiont.interface.run_command import (
-        _decider,
-        _monitoring,
-        finish_run,
-        save_learning,
-        scripted_overrides,
-    )
+    from symbiont.interface.run_command import _decider, _monitoring, scripted_overrides
+    from symbiont.interface.run_outputs import finish_run, save_learning
     from symbiont.interface.terminal import Progress, terminal_approver
 
     job = job_from_args(args)
