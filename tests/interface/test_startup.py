@@ -76,6 +76,11 @@ def test_help_and_version_load_no_command_module(flag: str) -> None:
     loaded = _loaded(code)
     assert not _heavy(loaded)
     assert not {m for m in loaded if m.startswith(("symbiont.planning", "symbiont.language"))}
+    interface = {m for m in loaded if m.startswith("symbiont.interface.")}
+    assert interface <= {"symbiont.interface.cli", "symbiont.interface.arguments"}
+    assert "shutil" not in loaded  # the help's width without it (``interface.arguments``)
+    if flag == "--version":  # printed before any parser is made
+        assert not {"argparse", "typing", "pathlib", "symbiont.exitcodes"} & loaded
 
 
 def test_a_command_built_alone_parses_as_in_the_whole_parser() -> None:
@@ -88,6 +93,25 @@ def test_a_command_built_alone_parses_as_in_the_whole_parser() -> None:
         sub_whole = whole._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
         sub_alone = alone._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
         assert sub_alone.format_help() == sub_whole.format_help(), command
+
+
+def test_the_listing_says_what_each_command_module_says() -> None:
+    """``symbiont --help`` lists the commands from ``cli.COMMANDS`` without importing their
+    modules: the same text as the whole parser, whose commands their modules add."""
+    from symbiont.interface.cli import build_parser
+
+    assert build_parser("").format_help() == build_parser().format_help()
+    assert build_parser("no-such-command").format_help() == build_parser().format_help()
+
+
+def test_the_version_is_the_installed_package_version() -> None:
+    """``--version`` prints ``symbiont.__version__`` (no ``importlib.metadata`` at start-up):
+    the version pip installed, as pyproject.toml takes it from there."""
+    from importlib.metadata import version
+
+    import symbiont
+
+    assert version("symbiont") == symbiont.__version__
 
 
 def test_version_prints_the_version() -> None:

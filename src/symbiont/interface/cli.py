@@ -14,60 +14,69 @@ or a run aborted, 2 bad input (one ``FILE:LINE:COL: ...`` line), 3 the environme
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path
-from typing import TYPE_CHECKING
 
-from symbiont.errors import AllocationRefused, SymbiontError
-from symbiont.exitcodes import ExitCode
-from symbiont.interface.flags import check_flags
-from symbiont.interface.job_args import (
-    add_format_argument,
-    add_job_arguments,
-    add_planner_argument,
-    job_from_args,
-)
-from symbiont.planners import PLANNERS
-
+TYPE_CHECKING = False  # not typing's: ``symbiont --version`` imports nothing (issue 9)
 if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Sequence
+    from pathlib import Path
+
     from symbiont.job import Job
     from symbiont.language.terms import Condition
 
-# Start-up: this module imports only argparse and the names of the planners; each command
-# imports what it uses when it runs (``benchmarks/startup.py``), and ``build_parser`` adds the
-# arguments of the one command being run.
-
-EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = ExitCode.OK, ExitCode.NO_PLAN, ExitCode.BAD_INPUT
-"""Old names of three ``ExitCode`` members (use ``symbiont.exitcodes`` in new code)."""
+# Start-up (issue 9, ``benchmarks/startup.py``): this module imports nothing at its own import;
+# ``--version`` is printed before any parser is made, ``build_parser`` adds the arguments of the
+# one command being run (``--help`` lists the commands from ``COMMANDS`` without importing their
+# modules), and each command imports what it uses when it runs.
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        self.print_usage(sys.stderr)
-        self.exit(ExitCode.BAD_INPUT, f"{self.prog}: error: {message}\n")
+def __getattr__(name: str) -> object:
+    """``EXIT_OK``, ``EXIT_NO_PLAN``, ``EXIT_BAD_INPUT``: old names of three ``ExitCode``
+    members (use ``symbiont.exitcodes`` in new code), made when asked for."""
+    old = {"EXIT_OK": "OK", "EXIT_NO_PLAN": "NO_PLAN", "EXIT_BAD_INPUT": "BAD_INPUT"}
+    if name not in old:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from symbiont.exitcodes import ExitCode
+
+    return ExitCode[old[name]]
 
 
-COMMANDS = (
-    "plan",
-    "validate",
-    "check",
-    "allocate",
-    "export-pddl",
-    "import-pddl",
-    "run",
-    "resume",
-    "runs",
-    "schema",
-    "capabilities",
-    "serve",
-    "log",
-)
-"""The subcommands ``build_parser`` can build alone (a command not listed here still works:
-it is then built with all the others)."""
+COMMANDS = {
+    "plan": "plan a job; print the plan, EMT and task tree",
+    "validate": "replay a plan against the rules from the job's state: ok, or why not",
+    "check": "load a job's inputs, warn about suspicious rules, say what the sensors can monitor",
+    "allocate": "plan a job and allocate its subtasks to the human and the robot",
+    "capabilities": "the resources' capability parameters: the resources file's and what was"
+    " learned",
+    "export-pddl": "write a job's ground task as PDDL: domain, problem, names.json",
+    "import-pddl": "write a PDDL domain and problem as a job",
+    "run": "execute a job in the simulated cell",
+    "schema": "print the JSON Schema of every message the modules exchange",
+    "serve": "run one module of the cell as its own process on Zenoh (serve robot JOB)",
+    "log": "print a run's timeline from its event log (incidents, decisions, recoveries)",
+    "resume": "continue a run from its event log after a crash, a kill or Ctrl-C",
+    "runs": "list the runs in a folder and their state",
+}
+"""Each subcommand and its help line, in the order ``symbiont --help`` lists them: the listing
+is made from here, each command's own parser by its module (``ADDED_BY_THEIR_MODULES``); a
+test checks that the two say the same. ``build_parser`` can build each of these alone."""
 
+ADDED_BY_THEIR_MODULES = {
+    "allocate": ("allocate_command", "add_allocate_command"),
+    "capabilities": ("capabilities_command", "add_capabilities_command"),
+    "export-pddl": ("pddl_commands", "add_export_command"),
+    "import-pddl": ("pddl_commands", "add_import_command"),
+    "run": ("run_command", "add_run_command"),
+    "schema": ("bus_commands", "add_schema_command"),
+    "serve": ("bus_commands", "add_serve_command"),
+    "log": ("log_command", "add_log_command"),
+    "resume": ("resume_command", "add_resume_command"),
+    "runs": ("resume_command", "add_runs_command"),
+}
+"""Command -> (module of ``symbiont.interface``, the function adding it): imported only when
+that command is wanted."""
 
 DESCRIPTION = """\
 Plan a human-robot job from action operator rules (Parker, ORNL 1989), allocate it between
@@ -85,9 +94,12 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     With ``command``, the parser needed to parse that command line, built faster (argparse
     parsers are slow to make, and some arguments need modules imported): for one of
     ``COMMANDS`` that command alone; for anything else (``""`` for ``symbiont --help``) every
-    command with its help line but no arguments, which is all the listing and the error for an
-    unknown command need."""
+    command with its help line (from ``COMMANDS``) but no arguments, which is all the listing
+    and the error for an unknown command need."""
     import importlib
+
+    from symbiont import __version__
+    from symbiont.interface.arguments import Parser, RawDescriptionFormatter
 
     def wanted(name: str) -> bool:
         return command is None or command not in COMMANDS or command == name
@@ -95,79 +107,84 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     def arguments(name: str) -> bool:
         return command is None or command == name
 
-    from symbiont import __version__
-
-    parser = _Parser(
+    parser = Parser(
         prog="symbiont",
         description=DESCRIPTION,
         epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=RawDescriptionFormatter,
     )
     parser.add_argument("--version", action="version", version=f"symbiont {__version__}")
     sub = parser.add_subparsers(
-        dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
+        dest="command", required=True, parser_class=Parser, metavar="COMMAND"
+    )
+    for name, help_line in COMMANDS.items():
+        if not wanted(name):
+            continue
+        if not arguments(name):  # the listing's line alone: no module imported for it
+            sub.add_parser(name, help=help_line)
+        elif name in ADDED_BY_THEIR_MODULES:
+            module, function = ADDED_BY_THEIR_MODULES[name]
+            add = getattr(importlib.import_module(f"symbiont.interface.{module}"), function)
+            add(sub, arguments=True)
+        else:
+            _add_planning_command(name, sub.add_parser(name, help=help_line))
+    return parser
+
+
+def _add_planning_command(command: str, p: argparse.ArgumentParser) -> None:
+    """The arguments of ``command``: ``plan``, ``validate`` or ``check``."""
+    from pathlib import Path
+
+    from symbiont.interface.job_args import (
+        add_format_argument,
+        add_job_arguments,
+        add_planner_argument,
     )
 
-    if wanted("plan"):
-        plan = sub.add_parser("plan", help="plan a job; print the plan, EMT and task tree")
-    if arguments("plan"):
-        add_job_arguments(plan)
-        add_planner_argument(plan, "how the plan is found")
-        add_format_argument(plan, "the plan as text, or one JSON object (plan, EMT, task tree)")
-        plan.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
-        plan.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
-        plan.add_argument(
+    add_job_arguments(p)
+    if command == "plan":
+        add_planner_argument(p, "how the plan is found")
+        add_format_argument(p, "the plan as text, or one JSON object (plan, EMT, task tree)")
+        p.add_argument("--emt", action="store_true", help="print the Execution Monitoring Table")
+        p.add_argument("--tree", action="store_true", help="print the task tree for the DTA")
+        p.add_argument(
             "--emt-rows",
             action="store_true",
             help="JSON: each EMT row lists its continuing conditions too (beside"
             " continuing_spans; quadratic in plan length)",
         )
-        plan.add_argument(
+        p.add_argument(
             "-o", "--output", type=Path, help="write the output to this file (- for stdout)"
         )
-        plan.add_argument(
+        p.add_argument(
             "--time-limit",
             type=float,
             metavar="SECONDS",
             help="stop planning after this long (0: no limit; default: none, 60 s for optimal"
             " and fd-optimal)",
         )
-        plan.add_argument(
+        p.add_argument(
             "--max-iterations", type=int, metavar="N", help="goal-stack cycles or search expansions"
         )
-
-    if wanted("validate"):
-        validate = sub.add_parser(
-            "validate", help="replay a plan against the rules from the job's state: ok, or why not"
-        )
-    if arguments("validate"):
-        add_job_arguments(validate)
-        validate.add_argument(
+    elif command == "validate":
+        p.add_argument(
             "plan_file",
             type=Path,
             metavar="PLANFILE",
             help="one action per line (symbiont plan's text or JSON output also reads);"
             " - for standard input",
         )
-        add_format_argument(validate, "ok or the first failing step as text, or one JSON object")
-
-    if wanted("check"):
-        check = sub.add_parser(
-            "check",
-            help="load a job's inputs, warn about suspicious rules, say what the sensors can"
-            " monitor",
-        )
-    if arguments("check"):
-        add_job_arguments(check)
-        check.add_argument(
+        add_format_argument(p, "ok or the first failing step as text, or one JSON object")
+    else:
+        p.add_argument(
             "--coverage",
             choices=("rows", "summary", "none"),
             default="summary",
             help="monitoring coverage of the plan's EMT (3.2.1): per row, per condition type,"
             " or not",
         )
-        add_planner_argument(check, "the planner whose plan's EMT the coverage is of")
-        check.add_argument(
+        add_planner_argument(p, "the planner whose plan's EMT the coverage is of")
+        p.add_argument(
             "--scenario",
             type=Path,
             action="append",
@@ -175,28 +192,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             help="a scenario file to read too (the job folder's scenarios/*.toml always are)",
         )
         add_format_argument(
-            check, "text, or one JSON object on standard output (warnings go to standard error)"
+            p, "text, or one JSON object on standard output (warnings go to standard error)"
         )
-    # each module is imported only when its command is wanted (start-up, issue 9)
-    added_by_their_modules = {
-        "allocate": ("allocate_command", "add_allocate_command"),
-        "capabilities": ("capabilities_command", "add_capabilities_command"),
-        "export-pddl": ("pddl_commands", "add_export_command"),
-        "import-pddl": ("pddl_commands", "add_import_command"),
-        "run": ("run_command", "add_run_command"),
-        "schema": ("bus_commands", "add_schema_command"),
-        "serve": ("bus_commands", "add_serve_command"),
-        "log": ("log_command", "add_log_command"),
-        "resume": ("resume_command", "add_resume_command"),
-        "runs": ("resume_command", "add_runs_command"),
-    }
-    for name, (module, function) in added_by_their_modules.items():
-        if wanted(name):
-            add: Callable[..., None] = getattr(
-                importlib.import_module(f"symbiont.interface.{module}"), function
-            )
-            add(sub, arguments=arguments(name))
-    return parser
 
 
 def _write(text: str, output: Path | None) -> None:
@@ -206,6 +203,7 @@ def _write(text: str, output: Path | None) -> None:
         sys.stdout.write(text)
         return
     import tempfile
+    from pathlib import Path
 
     try:
         fd, tmp = tempfile.mkstemp(dir=output.parent, prefix=f".{output.name}.")
@@ -234,9 +232,11 @@ def _mode_for(output: Path) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
+    from symbiont.exitcodes import ExitCode
     from symbiont.interface import render
+    from symbiont.interface.job_args import job_from_args
     from symbiont.interface.progress import ProgressLine
-    from symbiont.planners import DEFAULT_SECONDS
+    from symbiont.planners import DEFAULT_SECONDS, PLANNERS
     from symbiont.planning.emt import build_emt
     from symbiont.planning.problem import Limits
     from symbiont.planning.task_tree import build_task_tree
@@ -307,6 +307,8 @@ def _read_plan(path: Path) -> tuple[Condition, ...]:
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.job_args import job_from_args
     from symbiont.planning.validate import validate_plan
 
     job = job_from_args(args)
@@ -336,6 +338,8 @@ def _check(args: argparse.Namespace) -> int:
     import json
 
     from symbiont.errors import ConditionSyntaxError, JobFileError
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.job_args import job_from_args
     from symbiont.language.lexer import Source
     from symbiont.language.lint import lint_rules, unknown_conditions
     from symbiont.namecheck import shared_file_warnings
@@ -431,6 +435,7 @@ def _print_coverage(job: Job, planner: str, per_row: bool) -> None:
     from symbiont.interface import render
     from symbiont.monitoring.coverage import monitoring_coverage
     from symbiont.monitoring.sensors import read_sensor_model
+    from symbiont.planners import PLANNERS
     from symbiont.planning.emt import build_emt
     from symbiont.planning.problem import Limits
 
@@ -456,11 +461,22 @@ def _command_in(argv: Sequence[str]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["--version"]:  # what argparse's version action does, without a parser
+        from symbiont import __version__
+
+        sys.stdout.write(f"symbiont {__version__}\n")
+        raise SystemExit(0)
+    import argparse
+
     parser = build_parser(_command_in(argv))
     args, extra = parser.parse_known_args(argv)
     if extra:  # the command's own usage, not the top level's
         commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         commands.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+    from symbiont.errors import AllocationRefused, SymbiontError
+    from symbiont.exitcodes import ExitCode
+    from symbiont.interface.flags import check_flags
+
     try:
         check_flags(args)
         if args.command == "plan":
