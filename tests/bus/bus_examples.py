@@ -17,6 +17,9 @@ from symbiont.bus.messages import (
     AllocationRequested,
     ApprovalRequested,
     Assignment,
+    CellChanged,
+    CellState,
+    CellStateRequested,
     Choice,
     ContinuingSpan,
     Discrepancy,
@@ -324,6 +327,20 @@ EXAMPLES: tuple[Message, ...] = (
     ),
     JobCompleted(time_s=120.5, sender=EXECUTIVE, job="cranfield", makespan_s=120.5),
     JobAborted(time_s=120.5, sender=EXECUTIVE, job="cranfield", reason="the human stopped it"),
+    CellChanged(
+        time_s=55.0,
+        sender=SIMULATED_CELL,
+        added=("Handempty",),
+        deleted=("Grasped(Lever)",),
+        cause="drop",
+    ),  # fmt: skip
+    CellStateRequested(time_s=56.0, sender="sensors", correlation_id="sensors#1"),
+    CellState(
+        time_s=56.0,
+        sender=SIMULATED_CELL,
+        correlation_id="sensors#1",
+        conditions=("At(Lever,Parts_tray)", "Handempty"),
+    ),  # fmt: skip
     ModuleStatus(time_s=55.0, sender=EXECUTIVE, module="robot", present=False),
     RunInterrupted(time_s=130.0, sender=EXECUTIVE, job="cranfield", signal="SIGINT", subtask_id=12),
     RunResumed(

@@ -318,6 +318,11 @@ class ZenohBus(Subscribers):
         """Messages this bus has put on message keys."""
         return self._sent
 
+    def responding(self, kind: type[Request]) -> bool:
+        """Whether some bus of the cell has announced a responder for ``kind`` (no waiting)."""
+        self._drain()
+        return kind in self._responders or self._responding.get(kind.__name__, 0) > 0
+
     def present(self) -> frozenset[str]:
         """The modules of the cell that have announced themselves and are still there."""
         self._drain()

@@ -240,15 +240,33 @@ class Barrier(Protocol):
         ...
 
 
+Changed = Callable[[tuple[str, ...], tuple[str, ...], str], None]
+"""Told ``(added, deleted, cause)`` of each change of the true world (``CellChanged``)."""
+
+
 class SimulatedWorld:
-    """The true state of the cell, which the subtasks change as they are done."""
+    """The true state of the cell, which the subtasks change as they are done.
+
+    ``on_change``, when set, is told each change (``symbiont.execution.cell_module``: the
+    sensor suites of other processes read the world from it)."""
 
     def __init__(self, state: Iterable[Condition]) -> None:
         self.true_state = WorldModel(state)
+        self.on_change: Changed | None = None
 
-    def perform(self, delete_list: Iterable[Condition], add_list: Iterable[Condition]) -> None:
+    def perform(
+        self,
+        delete_list: Iterable[Condition],
+        add_list: Iterable[Condition],
+        cause: str = "effects",
+    ) -> None:
         """A subtask succeeded: its effects happen in the world (2.3.2's semantics)."""
+        before = self.conditions() if self.on_change is not None else frozenset()
         apply_lists(delete_list, add_list, self.true_state)
+        if self.on_change is not None:
+            after = self.conditions()
+            if after != before:
+                self.on_change(tuple(sorted(after - before)), tuple(sorted(before - after)), cause)
 
     def conditions(self) -> frozenset[str]:
         return frozenset(str(c) for c in self.true_state)
@@ -258,9 +276,7 @@ class SimulatedWorld:
         held = [c for c in self.true_state if c.name == "Grasped" and len(c.args) == 1]
         if not held:
             return None
-        for c in held:
-            self.true_state.remove(c)
-        self.true_state.add(Condition("Handempty"))
+        self.perform(held, (Condition("Handempty"),), "drop")
         return str(held[0].args[0])
 
 

@@ -351,7 +351,7 @@ def summarize(w: Wiring, log: Path | None) -> RunSummary:
         world_model=frozenset(str(c) for c in executive.world),
         true_world=world.conditions(),
         incidents=tuple(monitor.incidents) if monitor else (),
-        faults=tuple(injector.events) if injector else (),
+        faults=tuple(injector.events) if injector else tuple(w.faults_seen),
         faults_not_happened=tuple(injector.not_happened()) if injector else (),
         disagreements=tuple(disagreements),
         unobservable=tuple(unobservable),

@@ -1,53 +1,99 @@
-"""One module of the cell in a process of its own: ``symbiont serve robot|sensors JOB``.
+"""One module of the run in a process of its own: ``symbiont serve MODULE JOB`` (issue 11).
 
-The run's process (``symbiont run JOB --bus zenoh --external robot``) leaves the named
-resource out of its simulated cell; this process plays it: it answers the ``Dispatch``es
-for its resource with ``SubtaskStarted`` and ``SubtaskCompleted`` (``SimulatedResource``),
-drawing each attempt from the same seed it would have had in the run's process
-(``resource_seeds``), and follows the executive's clock (``ClockFollower``). The effects of
-its subtasks on the true world happen in the cell, which stays in the run's process.
+Every served module follows the executive's clock (``ClockFollower``: its messages say what
+time it is; it answers the barrier when it is quiescent), announces itself (a liveliness
+token) and serves until the job ends.
 
-``serve sensors`` (the run given ``--external sensors``) plays the job's simulated sensor
-suite (``SimulatedSensors``, its noise drawn from ``seed``) over a world of its own: the
-state the run starts from (``PlanRequested``), changed by the EMT rows of each subtask
-completed (``PlanReady``/``PlanRevised``, ``SubtaskCompleted``) and by a dropped part
-(``FaultInjected`` ``drop``). It pushes a ``SensorReading`` of every sensor every
-``period_s`` of job time and whenever that world changes (sensors are pushed: the Monitor's
-``symbiont.monitoring.intake``).
+``serve cell`` is the simulated cell (``symbiont.execution.cell_module``): the true world,
+the seeded draws and the fault injection. When the run starts (``RunStarted``) it plays every
+resource and the sensor suite that no other process announces -- the simulated human, and
+the robot and the sensors unless ``serve robot``/``serve sensors`` play them -- drawing what
+the run's own cell would (``cell_draws``), and performs the subtasks of the resources served
+elsewhere when they report them done. ``serve robot`` answers the ``Dispatch``es for its
+resource with ``SubtaskStarted`` and ``SubtaskCompleted`` (``SimulatedResource``), drawing
+each attempt from the same seed; the cell, wherever it is, performs what it did.
+
+``serve sensors`` plays the job's simulated sensor suite over the cell's world as the cell
+tells it: it asks for the whole state (``CellStateRequested``) once it hears the run -- at
+the start, or when it joins again after a restart -- and follows each ``CellChanged``. It
+pushes a ``SensorReading`` of every sensor every ``period_s`` of job time and whenever the
+world changes (sensors are pushed: ``symbiont.monitoring.intake``).
+
+``serve planner`` and ``serve allocator`` are the Job Planner and the DTA, answering their
+requests (``PlanRequested``; ``AllocationRequested``, ``AllocationOverridden``,
+``ReallocateRequested``) as request/reply messages with correlation ids.
 """
 
 from __future__ import annotations
 
 import random
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 
 from symbiont.allocation.resources import Resources
 from symbiont.bus.clock import VirtualClock
 from symbiont.bus.errors import BusError
 from symbiont.bus.messages import (
-    FaultInjected,
+    CellState,
+    CellStateRequested,
+    Dispatch,
     JobAborted,
     JobCompleted,
     Message,
-    PlanReady,
-    PlanRequested,
-    PlanRevised,
-    SensorReading,
-    SubtaskCompleted,
+    RunStarted,
 )
 from symbiont.bus.zenoh import ZenohBus
 from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
-from symbiont.execution.convert import conditions_from, patterns_from
+from symbiont.execution.cell_module import (
+    CellModule,
+    PlanRows,
+    RemoteEffects,
+    SensorPusher,
+    WorldMirror,
+    perform_subtask,
+)
+from symbiont.execution.modules import AllocatorModule, JobPlannerModule
 from symbiont.execution.monitor import AutomatedMonitor, MonitorOptions
-from symbiont.execution.run import resource_seeds
+from symbiont.execution.scenario import FaultInjector, Scenario
 from symbiont.execution.sync import ClockFollower
-from symbiont.execution.wiring import who_else
+from symbiont.execution.wiring import resource_seeds, who_else
 from symbiont.job import Job
 from symbiont.monitoring.intake import LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
-from symbiont.planning.steps import deleted_by
+from symbiont.planning.problem import Limits
 from symbiont.recovery.fixes import PlanFixes
+
+Say = Callable[[str], None]
+
+
+def _quiet(_: str) -> None:
+    """Say nothing (the default ``say``)."""
+
+
+def cell_draws(
+    resources: Resources, seed: int
+) -> tuple[dict[str, float], random.Random, random.Random]:
+    """The seeds of each resource's draws, the sensor suite's and the fault injector's
+    generators: what the run's own cell draws from ``seed`` (``wiring.wire``), in its order."""
+    rng = random.Random(seed)
+    seeds = resource_seeds(resources, rng)
+    return seeds, random.Random(rng.random()), random.Random(rng.random())
+
+
+def _follow(bus: ZenohBus) -> tuple[VirtualClock, Scheduler, list[Message]]:
+    """A clock that follows the executive's (its messages say what time it is), a scheduler
+    on it, and the list that the job's end is put in."""
+    clock = VirtualClock()
+    ended: list[Message] = []
+
+    def follow(m: Message) -> None:
+        if m.time_s > clock.now():
+            clock.advance_to(m.time_s)
+        if isinstance(m, JobCompleted | JobAborted):
+            ended.append(m)
+
+    bus.subscribe(Message, follow)  # first: the clock is at the message's time
+    return clock, Scheduler(clock, bus), ended
 
 
 def serve_resource(
@@ -56,7 +102,7 @@ def serve_resource(
     name: str,
     seed: int = 0,
     *,
-    say: Callable[[str], None] = lambda _: None,
+    say: Say = _quiet,
     idle_rounds: int | None = None,
 ) -> str:
     """Play resource ``name`` on ``bus`` until the job ends; how it ended, in a line.
@@ -67,20 +113,72 @@ def serve_resource(
     chosen = [r for r in resources if r.name == name]
     if not chosen:
         raise BusError(f"no resource {name!r} in the job (resources: {', '.join(resources.names)})")
-    clock = VirtualClock()
-    scheduler = Scheduler(clock, bus)
+    clock, scheduler, ended = _follow(bus)
     seeds = resource_seeds(resources, random.Random(seed))
-    ended: list[Message] = []
+    SimulatedResource(chosen[0], bus, scheduler, random.Random(seeds[name]), _nothing)
+    return _serve(bus, (name,), scheduler, ended, say, idle_rounds)
 
-    def follow(m: Message) -> None:  # the executive's clock: its messages say what time it is
-        if m.time_s > clock.now():
-            clock.advance_to(m.time_s)
-        if isinstance(m, JobCompleted | JobAborted):
-            ended.append(m)
 
-    bus.subscribe(Message, follow)
-    SimulatedResource(chosen[0], bus, scheduler, random.Random(seeds[name]), lambda _: None)
-    return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
+def _nothing(_: object) -> None:
+    """A resource served alone changes no world here: the cell performs what it reports."""
+
+
+def serve_cell(
+    bus: ZenohBus,
+    job: Job,
+    resources: Resources,
+    model: SensorModel | None,
+    scenario: Scenario | None = None,
+    seed: int = 0,
+    *,
+    period_s: float = 1.0,
+    say: Say = _quiet,
+    idle_rounds: int | None = None,
+) -> str:
+    """The simulated cell in a process of its own until the job ends (see the docstring)."""
+    clock, scheduler, ended = _follow(bus)
+    world = SimulatedWorld(job.problem.state)
+    cell = CellModule(bus, clock, world)
+    plan = PlanRows(bus)
+    seeds, sensor_rng, injector_rng = cell_draws(resources, seed)
+    played: dict[str, SimulatedResource] = {}
+    injector: list[FaultInjector] = []
+
+    def missed(subtask_id: int) -> bool:
+        return bool(injector) and injector[0].missed(subtask_id)
+
+    def perform(d: Dispatch) -> None:
+        perform_subtask(world, plan.rows(d.subtask_id), missed(d.subtask_id))
+
+    def start(m: RunStarted) -> None:
+        """The run has started, every module it waited for present: play the rest."""
+        if played or injector:
+            return
+        run = {name for p in m.processes for name in p.modules}
+        present = bus.present()
+        for r in resources:
+            if r.name not in present or r.name in run:
+                played[r.name] = SimulatedResource(
+                    r, bus, scheduler, random.Random(seeds[r.name]), perform
+                )
+        RemoteEffects(bus, world, plan.rows, lambda name: name not in played, missed)
+        if model is None:
+            return
+        suite = SimulatedSensors(model, lambda: tuple(world.true_state), sensor_rng)
+        injector.append(
+            FaultInjector(
+                scenario or Scenario(), bus, scheduler, world, suite, played, injector_rng,
+                actions=[r.name for r in job.problem.rules],
+            )
+        )  # fmt: skip
+        if "sensors" not in present or "sensors" in run:
+            pusher = SensorPusher(bus, scheduler, suite, "sensors", period_s)
+            cell.listeners.append(pusher.push)
+            pusher.tick()
+        say(f"cell: playing {', '.join([*played, *(['sensors'] if cell.listeners else [])])}")
+
+    bus.subscribe(RunStarted, start)
+    return _serve(bus, ("cell",), scheduler, ended, say, idle_rounds)
 
 
 def serve_sensors(
@@ -88,55 +186,68 @@ def serve_sensors(
     model: SensorModel,
     seed: int = 0,
     *,
+    resources: Resources | None = None,
     period_s: float = 1.0,
-    say: Callable[[str], None] = lambda _: None,
+    say: Say = _quiet,
     idle_rounds: int | None = None,
 ) -> str:
-    """Push the readings of the simulated suite of ``model`` until the job ends (see above)."""
+    """Push the readings of the simulated suite of ``model`` until the job ends (see above);
+    with the job's ``resources`` its noise is drawn as the run's own cell draws it."""
     name = "sensors"
-    clock = VirtualClock()
-    scheduler = Scheduler(clock, bus)
-    ended: list[Message] = []
-    world: list[SimulatedWorld] = []
-    rows: dict[int, list[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]]] = {}
-    suite = SimulatedSensors(
-        model, lambda: world[0].true_state if world else (), random.Random(seed)
-    )
+    clock, scheduler, ended = _follow(bus)
+    rng = cell_draws(resources, seed)[1] if resources is not None else random.Random(seed)
+    mirror = WorldMirror(bus)
+    suite = SimulatedSensors(model, mirror.state, rng)
+    pusher = SensorPusher(bus, scheduler, suite, name, period_s)
+    mirror.listeners.append(pusher.push)
+    heard: list[bool] = []
 
-    def push() -> None:
-        if world:
-            for sensor, value in suite.read().items():
-                bus.publish(
-                    SensorReading(time_s=clock.now(), sender=name, sensor=sensor, value=value)
-                )
+    def hear(m: Message) -> None:
+        if m.sender != name and not heard:
+            heard.append(True)
 
-    def tick() -> None:  # the suite's rate, in job time
-        push()
-        scheduler.after(period_s, tick)
+    def join() -> None:
+        """Once the run is heard (its start, or that this suite is back), ask the cell."""
+        if mirror.world is not None or not heard or not bus.responding(CellStateRequested):
+            return
+        reply = bus.request(CellStateRequested(time_s=clock.now(), sender=name))
+        if isinstance(reply, CellState):
+            if reply.time_s > clock.now():
+                clock.advance_to(reply.time_s)
+            mirror.start(reply)
+            pusher.tick()
 
-    def follow(m: Message) -> None:
-        if m.time_s > clock.now():
-            clock.advance_to(m.time_s)
-        if isinstance(m, JobCompleted | JobAborted):
-            ended.append(m)
-        elif isinstance(m, PlanRequested) and not world:
-            world.append(SimulatedWorld(conditions_from(m.state, "PlanRequested.state")))
-            tick()
-        elif isinstance(m, PlanReady | PlanRevised):
-            emt = iter(m.emt)
-            for sub in m.task_tree.subtasks:
-                rows[sub.id] = [
-                    (r.preconditions, r.add, r.delete) for r in (next(emt) for _ in sub.elements)
-                ]
-        elif isinstance(m, SubtaskCompleted) and m.outcome != "failure" and world:
-            _perform(world[0], rows.get(m.subtask_id, ()))
-            push()
-        elif isinstance(m, FaultInjected) and m.kind == "drop" and world:
-            world[0].drop()
-            push()
+    bus.subscribe(Message, hear)
+    return _serve(bus, (name,), scheduler, ended, say, idle_rounds, join)
 
-    bus.subscribe(Message, follow)
-    return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
+
+def serve_planner(
+    bus: ZenohBus,
+    job: Job,
+    limits: Limits | None = None,
+    *,
+    say: Say = _quiet,
+    idle_rounds: int | None = None,
+) -> str:
+    """The Job Planner (Fig. 5) in a process of its own: it answers ``PlanRequested``."""
+    clock, scheduler, ended = _follow(bus)
+    JobPlannerModule(bus, clock, job, limits or Limits())
+    return _serve(bus, ("planner",), scheduler, ended, say, idle_rounds)
+
+
+def serve_allocator(
+    bus: ZenohBus,
+    resources: Resources,
+    policy: str = "",
+    *,
+    say: Say = _quiet,
+    idle_rounds: int | None = None,
+) -> str:
+    """The Dynamic Task Allocator (Fig. 6) in a process of its own: it answers
+    ``AllocationRequested``, ``AllocationOverridden`` and ``ReallocateRequested``."""
+    clock, scheduler, ended = _follow(bus)
+    AllocatorModule(bus, clock, resources, policy)
+    return _serve(bus, ("allocator",), scheduler, ended, say, idle_rounds)
 
 
 def serve_monitor(
@@ -147,7 +258,7 @@ def serve_monitor(
     fixes: PlanFixes,
     options: MonitorOptions | None = None,
     *,
-    say: Callable[[str], None] = lambda _: None,
+    say: Say = _quiet,
     idle_rounds: int | None = None,
 ) -> str:
     """The Automated Monitor (Section 3) in a process of its own, on pushed readings.
@@ -156,53 +267,36 @@ def serve_monitor(
     ``SensorReading``s (``monitoring.intake``), asks the human and the DTA across the bus,
     and answers the executive's ``GoalCheckRequested``. The cell cannot be inspected from
     here: the goal is checked in the world model."""
-    name = "monitor"
-    clock = VirtualClock()
-    scheduler = Scheduler(clock, bus)
-    ended: list[Message] = []
-
-    def follow(m: Message) -> None:
-        if m.time_s > clock.now():
-            clock.advance_to(m.time_s)
-        if isinstance(m, JobCompleted | JobAborted):
-            ended.append(m)
-
-    bus.subscribe(Message, follow)  # first: the clock is at the message's time
+    clock, scheduler, ended = _follow(bus)
     options = options or MonitorOptions()
     intake = LatestReadings(bus, clock, model, options.stale_s)
     AutomatedMonitor(
         bus, clock, scheduler, job, model, intake, fixes, options,
         who_else=lambda elements, now_on: who_else(resources, elements, now_on),
     )  # fmt: skip
-    return _serve(bus, name, clock, scheduler, ended, say, idle_rounds)
-
-
-def _perform(
-    world: SimulatedWorld,
-    rows: Iterable[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]],
-) -> None:
-    """A subtask done: its rows change the world, up to one that cannot happen in it."""
-    for pre, add, delete in rows:
-        if not all(deleted_by(p, world.true_state) for p in patterns_from(pre, "EMT")):
-            return
-        world.perform(patterns_from(delete, "EMT"), conditions_from(add, "EMT"))
+    return _serve(bus, ("monitor",), scheduler, ended, say, idle_rounds)
 
 
 def _serve(
     bus: ZenohBus,
-    name: str,
-    clock: VirtualClock,
+    modules: tuple[str, ...],
     scheduler: Scheduler,
     ended: list[Message],
-    say: Callable[[str], None],
+    say: Say,
     idle_rounds: int | None,
+    each: Callable[[], None] | None = None,
 ) -> str:
-    """Announce ``name``, follow the executive's clock until the job ends; how it ended."""
-    follower = ClockFollower(bus, scheduler, (name,))
-    bus.announce(name)
+    """Announce ``modules``, follow the executive's clock until the job ends (calling
+    ``each`` before every step); how it ended, in a line."""
+    name = modules[0]
+    follower = ClockFollower(bus, scheduler, modules)
+    for module in modules:
+        bus.announce(module)
     say(f"{name}: serving on {bus.describe()}")
     quiet = 0
     while not ended and not follower.ended:
+        if each is not None:
+            each()
         before = bus.arrived + len(follower.controls)
         follower.step()
         quiet = 0 if bus.arrived + len(follower.controls) != before else quiet + 1

@@ -25,6 +25,7 @@ from symbiont.bus.messages import (
     AllocationProposed,
     ApprovalRequested,
     Dispatch,
+    FaultInjected,
     JobAborted,
     JobCompleted,
     Message,
@@ -36,7 +37,15 @@ from symbiont.bus.messages import (
 )
 from symbiont.errors import ResourcesError
 from symbiont.execution.cell import Barrier, Inbox, Scheduler, SimulatedResource, SimulatedWorld
-from symbiont.execution.convert import conditions_from, patterns_from, tree_from_data
+from symbiont.execution.cell_module import (
+    CellModule,
+    Rows,
+    WorldMirror,
+    perform_subtask,
+    rows_in,
+)
+from symbiont.execution.cell_module import holds_true as holds_true  # resume.py's, with rows_of
+from symbiont.execution.convert import tree_from_data
 from symbiont.execution.executive import Executive, ExecutiveOptions
 from symbiont.execution.modules import (
     AllocatorModule,
@@ -48,14 +57,13 @@ from symbiont.execution.modules import (
 )
 from symbiont.execution.monitor import AutomatedMonitor, MonitorOptions
 from symbiont.execution.person import PersonResource
-from symbiont.execution.scenario import FaultInjector, Scenario, ScriptedHuman
+from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
 from symbiont.execution.timeline import TimelineBuilder
 from symbiont.job import Job
 from symbiont.monitoring.intake import LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
-from symbiont.planning.steps import deleted_by
 from symbiont.planning.task_tree import TaskTree
 from symbiont.planning.unify import Unifier
 from symbiont.planning.world import satisfy
@@ -63,7 +71,9 @@ from symbiont.recovery.fixes import PlanFixes
 
 MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
 """The modules of a run that ``symbiont serve`` can also run alone, as they announce
-themselves (``monitor`` too, when the Automated Monitor watches the run)."""
+themselves (``monitor`` too, when the Automated Monitor watches the run). The resources and
+the sensor suite are the cell's: with ``cell`` external they are where the cell is, unless
+named too (``symbiont.execution.serve_cell``)."""
 TIME_BOUND = 20.0
 """A run ends when its simulated time passes this many times the expected makespan."""
 
@@ -176,6 +186,8 @@ class Wiring:
     """Whether the Automated Monitor watches the run."""
     interrupted: str = ""
     """The signal that stopped the run (``SIGINT``, ``SIGTERM``), if one did."""
+    faults_seen: list[FaultEvent] = field(default_factory=list)
+    """The faults the cell said happened (``FaultInjected``), when it is a process of its own."""
 
 
 def wire(
@@ -220,7 +232,9 @@ def wire(
     if attach is not None:
         attach(bus)
     hosted = (*MODULES, *(("monitor",) if watching else ()))
-    modules = tuple(m for m in hosted if m not in external)
+    remote_cell = "cell" in external  # the true world, the resources and the sensors elsewhere
+    elsewhere = set(external) | ({"robot", "sensors"} if remote_cell else set())
+    modules = tuple(m for m in hosted if m not in elsewhere)
     announce = getattr(bus, "announce", None)
     if announce is not None:
         for module in modules:
@@ -244,15 +258,25 @@ def wire(
             if dispatched is not None and dispatched.subtask_id == m.subtask_id:
                 perform(dispatched)
 
-    if external:
+    if external and not remote_cell:
         bus.subscribe(SubtaskCompleted, performed)  # first: the world changes, then it is seen
     scheduler = Scheduler(clock, bus, inbox)
     world = SimulatedWorld(job.problem.state)
+    faults_seen: list[FaultEvent] = []
+    if remote_cell:  # the cell's true world and faults, as its messages say (for the summary)
+        WorldMirror(bus, world)
+        bus.subscribe(FaultInjected, lambda m: faults_seen.append(
+            FaultEvent(m.time_s, m.kind, m.subtask_id, m.detail)
+        ))  # fmt: skip
+    elif "sensors" in external:  # a suite elsewhere reads the world through the cell
+        CellModule(bus, clock, world)
     unifier = Unifier(job.problem.types)
     rng = random.Random(seed)
-    JobPlannerModule(bus, clock, job, limits or Limits())
-    # with a learner, the DTA allocates by what has been learned so far, this run included
-    AllocatorModule(bus, clock, learner.resources if learner else resources, policy, explorer)
+    if "planner" not in external:
+        JobPlannerModule(bus, clock, job, limits or Limits())
+    if "allocator" not in external:
+        # with a learner, the DTA allocates by what has been learned so far, this run included
+        AllocatorModule(bus, clock, learner.resources if learner else resources, policy, explorer)
     answered_by = "human"
     if decider is None and monitoring is not None and monitoring.watch:
         decider, answered_by = ScriptedHuman(monitoring.scenario), "script"
@@ -266,27 +290,21 @@ def wire(
     def perform(d: Dispatch) -> None:
         """A subtask succeeded in the cell: its effects happen in the true world."""
         missed = injector is not None and injector.missed(d.subtask_id)
-        for pre, add, delete in rows_of(executive, d.subtask_id):
-            if not all(holds_true(p, world) for p in pre):
-                return  # the action cannot happen in this world (a dropped part is not placed)
-            adds = conditions_from(add, "EMT")
-            deletes = patterns_from(delete, "EMT")
-            if missed:  # the grasp closed on nothing: nothing is grasped, the hand stays empty
-                adds = tuple(a for a in adds if a.name != "Grasped")
-                deletes = tuple(x for x in deletes if x.name != "Handempty")
-            world.perform(deletes, adds)
+        perform_subtask(world, rows_of(executive, d.subtask_id), missed)
 
     cell = truth if truth is not None else resources
     seeds = resource_seeds(cell, rng)
     simulated = {
         r.name: SimulatedResource(r, bus, scheduler, random.Random(seeds[r.name]), perform)
         for r in cell
-        if r.name not in external and r.name not in people
+        if r.name not in elsewhere and r.name not in people and not remote_cell
     }
     for r in cell:
         if r.name in people:
             people[r.name](PersonResource(r, bus, scheduler, perform))
-    if monitoring is not None:
+    if monitoring is not None and remote_cell:  # a perfect suite, for the summary only
+        sensors = SimulatedSensors(monitoring.model, lambda: tuple(world.true_state), rng)
+    elif monitoring is not None:
         sensors = SimulatedSensors(
             monitoring.model,
             lambda: tuple(world.true_state),
@@ -302,12 +320,12 @@ def wire(
             random.Random(rng.random()),
             actions=[r.name for r in job.problem.rules],
         )
-    if "monitor" in external and "sensors" not in external:
+    if "monitor" in external and "sensors" not in elsewhere:
         raise BusError("--external monitor needs --external sensors: it reads pushed readings")
     if monitoring is not None and sensors is not None and watching and "monitor" not in external:
         # sensors in a process of their own push their readings (monitoring.intake)
         read: SimulatedSensors | LatestReadings = sensors
-        if "sensors" in external:
+        if "sensors" in elsewhere:
             read = LatestReadings(bus, clock, monitoring.model, monitoring.options.stale_s)
         monitor = AutomatedMonitor(
             bus, clock, scheduler, job, monitoring.model, read,
@@ -339,7 +357,7 @@ def wire(
     return Wiring(
         job, resources, seed, monitoring, clock, bus, scheduler, recorder, timeline, executive,
         world, simulated, injector, monitor, sensors, run_id=run_id, sync=sync,
-        watching=watching,
+        watching=watching, faults_seen=faults_seen,
     )  # fmt: skip
 
 
@@ -425,20 +443,6 @@ def who_else(resources: Resources, elements: tuple[str, ...], now_on: str) -> tu
     return tuple(out)
 
 
-def rows_of(
-    executive: Executive, subtask_id: int
-) -> Iterable[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]]:
+def rows_of(executive: Executive, subtask_id: int) -> Rows:
     """The (PRECONDITIONS, ADD, DELETE) lists of a subtask's elements, from the current EMT."""
-    first = 0
-    for s in executive.subtasks:
-        if s.id == subtask_id:
-            rows = executive.emt[first : first + len(s.elements)]
-            return [(r.preconditions, r.add, r.delete) for r in rows]
-        first += len(s.elements)
-    return ()
-
-
-def holds_true(text: str, world: SimulatedWorld) -> bool:
-    """Whether a condition of the EMT holds in the simulated cell's true world."""
-    (p,) = patterns_from((text,), "EMT")
-    return bool(deleted_by(p, world.true_state))
+    return rows_in(executive.subtasks, executive.emt, subtask_id)

@@ -1,7 +1,7 @@
 """``symbiont schema`` and ``symbiont serve``: the messages, and modules as processes.
 
     symbiont schema [-o FILE]
-    symbiont serve robot JOB --bus zenoh [--connect ENDPOINT] [--seed N]
+    symbiont serve MODULE JOB --bus zenoh [--connect ENDPOINT] [--cell NAME] [--seed N]
 
 Prints the schema that ``docs/messages.schema.json`` holds: what a robot or sensor driver
 written in any language must send and may receive.
@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 
@@ -35,15 +37,17 @@ def run_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-SERVABLE = ("robot", "human", "sensors", "monitor")
-"""The modules ``serve`` runs alone today: the resources of the simulated cell, its sensor
-suite (pushing its readings) and the Automated Monitor (on those readings)."""
+SERVABLE = ("cell", "robot", "human", "sensors", "monitor", "planner", "allocator")
+"""The modules ``serve`` runs alone: the simulated cell (its true world, faults and the
+resources and sensors no other process plays), one resource of it, its sensor suite (pushing
+its readings), the Automated Monitor (on those readings), the Job Planner and the DTA."""
 
 
 def add_serve_command(sub: Any, arguments: bool = True) -> None:
-    """Add ``serve MODULE JOB``: one module of the cell in a process of its own (issue 11)."""
+    """Add ``serve MODULE JOB``: one module of the run in a process of its own (issue 11)."""
     serve = sub.add_parser(
-        "serve", help="run one module of the cell as its own process on Zenoh (serve robot JOB)"
+        "serve",
+        help="run one module (" + ", ".join(SERVABLE) + ") as its own process on Zenoh",
     )
     if not arguments:
         return
@@ -54,49 +58,76 @@ def add_serve_command(sub: Any, arguments: bool = True) -> None:
     add_job_arguments(serve)
     serve.add_argument("--resources", help="resources file (default: the job's)")
     serve.add_argument("--seed", type=int, default=0, help="the run's random seed")
+    serve.add_argument(
+        "--scenario", type=Path, help="serve cell: the faults to inject (the run's --scenario)"
+    )
+    serve.add_argument("--policy", default="", help="serve allocator: the allocation policy")
     add_bus_arguments(serve, default="zenoh")
 
 
 def run_serve(args: argparse.Namespace) -> int:
-
-    from symbiont.allocation.resources import read_resources
     from symbiont.exitcodes import ExitCode
     from symbiont.interface.bus_args import open_bus
-    from symbiont.interface.job_args import job_from_args, resources_file
+    from symbiont.interface.job_args import job_from_args
 
     if args.bus != "zenoh":
         print("symbiont: serve needs --bus zenoh", file=sys.stderr)
         return ExitCode.BAD_INPUT
+    if args.scenario is not None and args.module != "cell":
+        print("symbiont: --scenario is for serve cell (the cell injects the faults)",
+              file=sys.stderr)  # fmt: skip
+        return ExitCode.BAD_INPUT
     if not args.connect and not args.listen:
         args.connect = ["tcp/127.0.0.1:7447"]  # the run's default endpoint; listen nowhere
     job = job_from_args(args)
-    if args.module in ("sensors", "monitor"):
-        from symbiont.errors import JobFileError
-        from symbiont.monitoring.sensors import read_sensor_model
-
-        if job.inputs.sensors is None:
-            raise JobFileError(str(job.inputs.rules or "job"), 1, 1, "expected a sensors file")
-        model = read_sensor_model(job.inputs.sensors)
-    if args.module != "sensors":
-        resources = read_resources(resources_file(args, job))
+    module = _module(args, job)  # every input read before the bus opens: bad input first
     # a module that must hear the other served modules is a client the run routes for
-    client = args.module in ("sensors", "monitor") and not args.listen
+    client = args.module in ("cell", "sensors", "monitor") and not args.listen
     bus = open_bus(args, job.name, client=client)
     if bus is None:
         return ExitCode.ENVIRONMENT
-    from symbiont.execution.serve import serve_monitor, serve_resource, serve_sensors
-
     with bus:
-        if args.module == "sensors":
-            ended = serve_sensors(bus, model, args.seed, say=print)
-        elif args.module == "monitor":
-            from symbiont.recovery.fixes import PlanFixes, read_plan_fixes
-
-            fixes = PlanFixes()
-            if job.inputs.recovery is not None:
-                fixes = read_plan_fixes(job.inputs.recovery, job.problem.types, job.problem.rules)
-            ended = serve_monitor(bus, job, resources, model, fixes, say=print)
-        else:
-            ended = serve_resource(bus, resources, args.module, args.seed, say=print)
-        print(ended, flush=True)
+        print(module(bus), flush=True)
     return ExitCode.OK
+
+
+def _module(args: argparse.Namespace, job: Any) -> Callable[[Any], str]:
+    """The served module, as a function of the bus that serves it until the job ends."""
+    from symbiont.allocation.resources import read_resources
+    from symbiont.errors import JobFileError
+    from symbiont.execution import serve
+    from symbiont.interface.job_args import resources_file
+    from symbiont.monitoring.sensors import read_sensor_model
+
+    name, seed = args.module, args.seed
+    if name == "planner":
+        return lambda bus: serve.serve_planner(bus, job, say=print)
+    sensors = job.inputs.sensors
+    if sensors is None and name in ("sensors", "monitor"):
+        raise JobFileError(str(job.inputs.rules or "job"), 1, 1, "expected a sensors file")
+    model = read_sensor_model(sensors) if sensors is not None else None
+    if name == "sensors":
+        assert model is not None
+        drawn = None  # without the job's resources, its noise is drawn from the seed alone
+        if job.inputs.resources is not None or args.resources is not None:
+            drawn = read_resources(resources_file(args, job))
+        return lambda bus: serve.serve_sensors(bus, model, seed, resources=drawn, say=print)
+    resources = read_resources(resources_file(args, job))
+    if name == "allocator":
+        return lambda bus: serve.serve_allocator(bus, resources, args.policy, say=print)
+    if name == "cell":
+        from symbiont.execution.scenario import Scenario, read_scenario
+
+        if args.scenario is not None and model is None:
+            raise JobFileError(str(args.scenario), 1, 1, "a scenario needs the job's sensors")
+        chosen = read_scenario(args.scenario) if args.scenario else Scenario()
+        return lambda bus: serve.serve_cell(bus, job, resources, model, chosen, seed, say=print)
+    if name == "monitor":
+        from symbiont.recovery.fixes import PlanFixes, read_plan_fixes
+
+        assert model is not None
+        fixes = PlanFixes()
+        if job.inputs.recovery is not None:
+            fixes = read_plan_fixes(job.inputs.recovery, job.problem.types, job.problem.rules)
+        return lambda bus: serve.serve_monitor(bus, job, resources, model, fixes, say=print)
+    return lambda bus: serve.serve_resource(bus, resources, name, seed, say=print)

@@ -277,7 +277,7 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     if external and args.bus != "zenoh":
         print("symbiont: --external needs --bus zenoh", file=sys.stderr)
         return ExitCode.BAD_INPUT
-    if "monitor" in external and "sensors" not in external:
+    if "monitor" in external and not {"sensors", "cell"} & set(external):
         print("symbiont: --external monitor needs sensors too (it reads pushed readings)",
               file=sys.stderr)  # fmt: skip
         return ExitCode.BAD_INPUT

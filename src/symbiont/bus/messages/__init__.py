@@ -8,9 +8,9 @@ unchanged: ``to_json`` and ``from_json`` round-trip every one exactly, the class
 The messages are split by concern: ``planning`` (the Job Planner, Section 2), ``allocation``
 (the DTA), ``execution`` (the executive and the resources), ``monitoring`` (the Automated
 Monitor and recovery, Section 3), ``interface`` (what a person did at the human
-interface); ``base`` holds what every message carries and ``codec``
-the JSON form. Conditions and actions travel
-as their canonical strings (``Grasped(Lever)``, ``Move_Arm(Curr_Loc,Lever:Hover_pos)``).
+interface), ``cell`` (the simulated cell's true world, issue 11); ``base`` holds what every
+message carries and ``codec`` the JSON form. Conditions and actions travel as their canonical
+strings (``Grasped(Lever)``, ``Move_Arm(Curr_Loc,Lever:Hover_pos)``).
 
 Every message carries ``time_s``, the clock time it was sent, and ``sender``, the module that
 sent it. A ``Request`` goes to the one module that answers its type and is answered by a
@@ -87,6 +87,7 @@ from symbiont.bus.messages.base import (
     Request,
     Seconds,
 )
+from symbiont.bus.messages.cell import CellChanged, CellState, CellStateRequested
 from symbiont.bus.messages.codec import (
     MESSAGE_TYPES,
     REPLY_TYPES,
@@ -151,6 +152,9 @@ from symbiont.bus.messages.run import (
 )
 
 __all__ = [
+    "CellChanged",
+    "CellState",
+    "CellStateRequested",
     "SIMULATED_CELL",
     "FaultInjected",
     "DECIDED_BY",

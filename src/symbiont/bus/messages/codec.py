@@ -29,6 +29,7 @@ from symbiont.bus.messages.allocation import (
     ReallocateRequested,
 )
 from symbiont.bus.messages.base import Message, Reply, Request
+from symbiont.bus.messages.cell import CellChanged, CellState, CellStateRequested
 from symbiont.bus.messages.execution import (
     Dispatch,
     FaultInjected,
@@ -91,6 +92,9 @@ _ALL: tuple[type[Message], ...] = (
     SubtaskInterrupted,
     PlanRevised,
     FaultInjected,
+    CellChanged,
+    CellStateRequested,
+    CellState,
     JobCompleted,
     JobAborted,
     ModuleStatus,
@@ -111,6 +115,7 @@ REPLY_TYPES: dict[type[Request], tuple[type[Reply], ...]] = {
     ApprovalRequested: (AllocationApproved, AllocationRejected),
     HumanDecisionRequested: (HumanDecision,),
     GoalCheckRequested: (GoalChecked,),
+    CellStateRequested: (CellState,),
 }
 """The replies each request type may be answered with."""
 
