@@ -47,7 +47,8 @@ def add_serve_command(sub: Any, arguments: bool = True) -> None:
     """Add ``serve MODULE JOB``: one module of the run in a process of its own (issue 11)."""
     serve = sub.add_parser(
         "serve",
-        help="run one module (" + ", ".join(SERVABLE) + ") as its own process on Zenoh",
+        help="run one module (cell, robot, sensors, monitor, planner, allocator, ...) as its"
+        " own process on Zenoh",
     )
     if not arguments:
         return

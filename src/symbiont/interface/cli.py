@@ -4,7 +4,7 @@
     symbiont plan --rules F --state F --goal 'COND' [--types F] [--difficulties F]
     symbiont check JOB [--coverage rows|summary|none] [--planner NAME]
     symbiont schema [-o FILE]
-    symbiont serve robot JOB --bus zenoh [--connect ENDPOINT]
+    symbiont serve MODULE JOB --bus zenoh [--connect ENDPOINT]
     symbiont allocate JOB ...; symbiont run JOB ...; symbiont capabilities JOB ...
 
 Exit status: ``symbiont.exitcodes.ExitCode`` (docs/exit-codes.md): 0 success, 1 no plan found
@@ -54,7 +54,8 @@ COMMANDS = {
     "import-pddl": "write a PDDL domain and problem as a job",
     "run": "execute a job in the simulated cell",
     "schema": "print the JSON Schema of every message the modules exchange",
-    "serve": "run one module of the cell as its own process on Zenoh (serve robot JOB)",
+    "serve": "run one module (cell, robot, sensors, monitor, planner, allocator, ...) as its"
+    " own process on Zenoh",
     "log": "print a run's timeline from its event log (incidents, decisions, recoveries)",
     "resume": "continue a run from its event log after a crash, a kill or Ctrl-C",
     "runs": "list the runs in a folder and their state",
