@@ -20,7 +20,8 @@ where the goal stack commits:
    decides; it recognises repeated states and so finds a plan whenever one exists.
 
 ``optimal``: A* with LM-cut over the whole task; the plan has least total cost (the fewest
-operators, or least total expected time when the job gives durations).
+operators, or least total expected time when the job gives durations). Where objects are
+interchangeable (gripper's balls) it keeps one state per orbit (``planning.symmetry``).
 
 Both stop at ``Limits.max_iterations`` expansions or ``Limits.max_seconds`` with a reason. Plans
 are ``PlanStep``s, so the EMT and the task tree are built as for the goal-stack planner.
@@ -50,6 +51,8 @@ from symbiont.planning.problem import (
     PlanStatus,
     SearchProgress,
 )
+from symbiont.planning.symmetry import Symmetry
+from symbiont.planning.symmetry import find as find_symmetry
 
 State = frozenset[int]
 Heuristic = Callable[[RelaxedTask, State], Estimate]
@@ -126,15 +129,20 @@ class Outcome:
 
 
 def _path(parents: dict[State, tuple[State | None, int]], s: State) -> tuple[int, ...]:
-    plan: list[int] = []
+    return tuple(a for _, a in _steps(parents, s))
+
+
+def _steps(parents: dict[State, tuple[State | None, int]], s: State) -> list[tuple[State, int]]:
+    """The states on the path to ``s`` and the action taken in each."""
+    steps: list[tuple[State, int]] = []
     while True:
         parent, a = parents[s]
         if parent is None:
             break
-        plan.append(a)
+        steps.append((parent, a))
         s = parent
-    plan.reverse()
-    return tuple(plan)
+    steps.reverse()
+    return steps
 
 
 def greedy(
@@ -196,14 +204,19 @@ def astar(
     budget: Budget,
     heuristic: Heuristic = h_lmcut,
     guide: Goal | None = None,
+    symmetry: Symmetry | None = None,
 ) -> Outcome:
     """A* from ``init`` to ``goal``; optimal when ``heuristic`` is admissible.
 
     ``guide``, a goal implied by ``goal`` (a subset of its conditions), keeps it admissible.
+    With ``symmetry`` it keeps one state per orbit (``symbiont.planning.symmetry``).
     """
     relaxed = RelaxedTask(n_atoms, actions, guide or goal)
     succ = Successors(actions)
     cost = [a.cost for a in actions]
+    real_init = init
+    if symmetry is not None:
+        init = symmetry.canonical(init)[0]
     h0 = heuristic(relaxed, init).value
     if h0 == INF:
         return Outcome(None, "the goal is not reachable even with deletes ignored")
@@ -219,7 +232,9 @@ def astar(
         if s in closed:
             continue
         if holds(goal, s):
-            return Outcome(_path(parents, s))
+            if symmetry is None:
+                return Outcome(_path(parents, s))
+            return Outcome(symmetry.real_path(real_init, _steps(parents, s), succ.apply))
         closed.add(s)
         budget.expanded += 1
         f_bound = max(f_bound, f)
@@ -229,6 +244,8 @@ def astar(
         g = g_best[s]
         for a in succ.applicable(s):
             t = succ.apply(s, a)
+            if symmetry is not None:
+                t = symmetry.canonical(t)[0]
             if t in closed:
                 continue
             ng = g + cost[a]
@@ -504,7 +521,10 @@ class OptimalPlanner:
         task = _ground(self.name, problem)
         if isinstance(task, PlanResult):
             return task
+        goal = _task_goal(task)
+        symmetry = find_symmetry(task.atoms, task.actions, task.init, goal)
         outcome = astar(
-            task.actions, len(task.atoms), task.init, _task_goal(task), budget, self.heuristic
-        )
+            task.actions, len(task.atoms), task.init, goal, budget, self.heuristic,
+            symmetry=symmetry,
+        )  # fmt: skip
         return _finish(self.name, problem, task, outcome, budget)
