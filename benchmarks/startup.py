@@ -36,8 +36,8 @@ from _common import ROOT, machine, write_results
 
 OUTPUT = ROOT / "benchmarks" / "results" / "startup.json"
 COMMANDS: dict[str, tuple[tuple[str, ...], float]] = {
-    "--version": (("--version",), 50.0),
-    "--help": (("--help",), 50.0),
+    "version": (("--version",), 50.0),
+    "help": (("--help",), 50.0),
     "plan cranfield": (("plan", "examples/cranfield"), 3.5),
     "plan cranfield --format json": (("plan", "examples/cranfield", "--format", "json"), 3.5),
     "plan cranfield --emt": (("plan", "examples/cranfield", "--emt"), 0.0),
@@ -50,7 +50,10 @@ COMMANDS: dict[str, tuple[tuple[str, ...], float]] = {
     "allocate cranfield": (("allocate", "examples/cranfield"), 0.0),
 }
 """Name -> (arguments, target). A target above 10 is milliseconds; else a ratio to
-``python -c pass``; 0 means measured, no target (the issue sets none)."""
+``python -c pass``; 0 means measured, no target (the issue sets none). ``symbiont --version``
+is ``version`` (``--commands version help`` on this script's command line)."""
+REFERENCES = {"import cli": "import symbiont.interface.cli"}
+"""Measured beside ``python -c pass``: what importing the console script's module costs."""
 
 
 @dataclass
@@ -149,14 +152,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     symbiont = symbiont_command()
     baseline_cmd = [sys.executable, "-c", "pass"]
     cmds = {"python -c pass": baseline_cmd}
+    cmds |= {name: [sys.executable, "-c", code] for name, code in REFERENCES.items()}
     cmds |= {name: [*symbiont, *COMMANDS[name][0]] for name in args.commands}
     samples: dict[str, list[float]] = {name: [] for name in cmds}
     status: dict[str, int] = {}
     for name, cmd in cmds.items():  # warm-up: writes the bytecode caches
         status[name] = _once(cmd, env)[1]
+    load_before = os.getloadavg()
     for _ in range(repeats):
         for name, cmd in cmds.items():
             samples[name].append(_once(cmd, env)[0])
+    load_after = os.getloadavg()
     base = statistics.median(samples["python -c pass"]) * 1e3
     timings: list[Timing] = []
     for name, cmd in cmds.items():
@@ -177,7 +183,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             Timing(name, tuple(cmd[len(symbiont) :] if name in COMMANDS else cmd), median,
                    q[0], q[2], median / base, target, met, status[name], *tops)
         )  # fmt: skip
-    _print(timings, base)
+    _print(timings, base, (load_before, load_after))
     m = machine()
     write_results(
         args.output,
@@ -186,6 +192,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "machine": m,
             "repeats": repeats,
             "python_c_pass_ms": base,
+            "load_average_before_after": [load_before, load_after],
             "command": symbiont,
             "timings": [t.__dict__ for t in timings],
         },
@@ -194,8 +201,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def _print(timings: list[Timing], base: float) -> None:
+def _print(timings: list[Timing], base: float, loads: tuple[Any, Any]) -> None:
     print(f"Start-up, whole process, median of runs (python -c pass = {base:.1f} ms)")
+    before, after = (" ".join(f"{x:.2f}" for x in load) for load in loads)
+    print(f"load average (1, 5, 15 min): {before} before the timed runs, {after} after")
     print(f"{'command':<30} {'median ms':>9} {'p25-p75':>13} {'× pass':>7}  {'target':<9} met")
     for t in timings:
         met = "" if t.met is None else ("yes" if t.met else "NO")

@@ -19,7 +19,6 @@ Every field can be overridden (``JobInputs``), which is how the CLI's flags work
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, replace
 from pathlib import Path
 
 from symbiont.errors import (
@@ -43,6 +42,7 @@ from symbiont.limits import MAX_SECONDS
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
 from symbiont.tomlfile import TomlFile, toml_kind
+from symbiont.values import frozen, replace
 
 
 def unknown_name(name: str, known: Mapping[str, object] | Iterable[str], what: str) -> str:
@@ -71,7 +71,7 @@ _KEYS = {
 }
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class JobInputs:
     """Where a job's inputs come from: paths, and the goal as text or a file."""
 
@@ -107,7 +107,7 @@ class JobInputs:
     reported at ``goal_place`` itself."""
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Job:
     """A loaded job: a planning problem, its name and its task-tree groupings."""
 
@@ -356,4 +356,4 @@ def override(inputs: JobInputs, **changes: object) -> JobInputs:
         given["goal_verbatim"] = True
     if "goal_file" in given and given["goal_file"] is not None:
         given["goal"] = None
-    return replace(inputs, **given)  # type: ignore[arg-type]
+    return replace(inputs, **given)

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
+
+from symbiont.values import frozen
 
 MIB = 1024 * 1024
 MAX_SECONDS = 1e9
@@ -38,7 +39,7 @@ def _env(name: str, default: int) -> int:
     return n if n > 0 else default
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class InputLimits:
     max_file_bytes: int = 64 * MIB
     max_line_bytes: int = 1 * MIB
@@ -75,10 +76,8 @@ def long_line(data: bytes, max_line: int) -> tuple[int, int] | None:
     return None
 
 
-_BRACKETS = {
-    "toml": re.compile(r"""[\[\]{}"'#\n\\]"""),
-    "pddl": re.compile(r"[()\n;]"),
-}
+_BRACKETS = {"toml": r"""[\[\]{}"'#\n\\]""", "pddl": r"[()\n;]"}
+"""The scanned characters of each kind, compiled when first used (start-up, issue 9)."""
 
 
 def too_deep(text: str, kind: str, max_depth: int) -> int | None:
@@ -89,7 +88,7 @@ def too_deep(text: str, kind: str, max_depth: int) -> int | None:
     quote = ""
     comment = False
     escaped_at = -2
-    for m in _BRACKETS[kind].finditer(text):
+    for m in re.finditer(_BRACKETS[kind], text):
         ch, at = m.group(), m.start()
         if comment:
             if ch == "\n":

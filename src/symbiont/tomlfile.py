@@ -38,9 +38,10 @@ E = TypeVar("E", bound=InputError)
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _SPACE = " \t"
 _SCALAR = re.compile(r"[^,\]}\r\n#]*")
-_LONG_DIGITS = re.compile(r"[0-9_]{4300,}")
-_DECODE_PLACE = re.compile(r"\(at line (\d+), column (\d+)\)$")
-_DECODE_WHERE = re.compile(r"\s*\(at (line \d+, column \d+|end of document)\)$")
+# compiled when first needed (start-up, issue 9): only bad input needs these
+_LONG_DIGITS = r"[0-9_]{4300,}"
+_DECODE_PLACE = r"\(at line (\d+), column (\d+)\)$"
+_DECODE_WHERE = r"\s*\(at (line \d+, column \d+|end of document)\)$"
 
 
 def toml_kind(value: object) -> str:
@@ -72,7 +73,7 @@ class TomlFile(Generic[E]):
         except ValueError as e:  # a number past Python's limits: not a TOMLDecodeError
             if isinstance(e, tomllib.TOMLDecodeError):
                 raise self._decode_error(e, source, error) from None
-            digits = _LONG_DIGITS.search(source.text)
+            digits = re.search(_LONG_DIGITS, source.text)
             line, col = source.place(digits.start() if digits else 0)
             raise error(
                 source.name, line, col, "expected a number of at most 4300 digits, found more"
@@ -81,9 +82,9 @@ class TomlFile(Generic[E]):
 
     @staticmethod
     def _decode_error(e: tomllib.TOMLDecodeError, source: Source, error: type[E]) -> E:
-        m = _DECODE_PLACE.search(str(e))
+        m = re.search(_DECODE_PLACE, str(e))
         line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
-        msg = _DECODE_WHERE.sub("", str(e))
+        msg = re.sub(_DECODE_WHERE, "", str(e))
         return error(source.name, line, col, f"expected valid TOML: {msg}")
 
     def error_at(self, offset: int, message: str) -> E:

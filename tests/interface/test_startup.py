@@ -64,6 +64,8 @@ def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) ->
         others = ("allocate_command", "run_command", "capabilities_command", "bus_commands")
         assert not {m for m in loaded if m.rsplit(".", 1)[-1] in others}
         assert "symbiont.schema" not in loaded and "difflib" not in loaded
+        # its values are made by symbiont.values, not dataclasses (with inspect, ast, dis...)
+        assert not {"dataclasses", "inspect", "shutil"} & loaded
 
 
 @pytest.mark.parametrize("flag", ["--help", "--version"])

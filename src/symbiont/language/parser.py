@@ -19,8 +19,6 @@ A ``#`` parameter names a type of the object types input, followed optionally by
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from symbiont.errors import (
     ConditionSyntaxError,
     DifficultiesSyntaxError,
@@ -48,18 +46,19 @@ from symbiont.language.terms import (
     VarRef,
     Wildcard,
 )
+from symbiont.values import frozen
 
 KEYWORDS = ("PRECONDITIONS:", "DELETE_LIST:", "ADD_LIST:", "END")
 _LISTS = ("PRECONDITIONS", "DELETE_LIST", "ADD_LIST")
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class _RawParam:
     text: str
     offset: int
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class _RawCondition:
     name: str
     params: tuple[_RawParam, ...]

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+
+from symbiont.values import field, frozen
 
 
 class Wildcard(enum.Enum):
@@ -33,7 +34,7 @@ class Wildcard(enum.Enum):
         return "-"
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Variable:
     """An uninstantiated parameter.
 
@@ -63,7 +64,7 @@ class Variable:
         return self.prefix + (self.spelling or self.name)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class VarRef:
     """A parameter that is a variable, possibly followed by literal text (2.3.7)."""
 
@@ -78,7 +79,7 @@ Param = str | VarRef | Wildcard
 """A parameter: a constant (``str``), a variable reference, or the place-holder."""
 
 
-@dataclass(frozen=True, slots=True, eq=False)
+@frozen(eq=False)
 class Condition:
     """A condition: an identifier with zero or more parameters."""
 
@@ -119,7 +120,7 @@ class Condition:
         return tuple(seen)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class SourcePlace:
     """Where something was written: file, 1-based line and column."""
 
@@ -131,7 +132,7 @@ class SourcePlace:
         return f"{self.file}:{self.line}:{self.col}"
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Occurrence:
     """One written occurrence of a variable in a rule, kept for ``symbiont check``."""
 
@@ -142,7 +143,7 @@ class Occurrence:
     """'header', 'PRECONDITIONS', 'DELETE_LIST' or 'ADD_LIST'."""
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Operator:
     """An action operator rule (2.2.1): a header and its three condition lists."""
 
@@ -178,7 +179,7 @@ class Operator:
         )
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class RuleSet:
     """The action operator rules, in file order, indexed by the names their ADD lists add."""
 
@@ -205,7 +206,7 @@ class RuleSet:
         return tuple(op for op in self.operators if op.name == name)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ObjectTypes:
     """The object types input (2.2.4): which objects are of which type."""
 

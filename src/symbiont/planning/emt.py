@@ -21,14 +21,14 @@ a long plan costs memory in proportion to the plan, not to plan length x live co
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
 
 from symbiont.language.terms import Condition
 from symbiont.planning.steps import PlanStep, deleted_by
 from symbiont.planning.world import WorldModel
+from symbiont.values import frozen
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class EmtRow:
     """One row of the EMT: a subtask and the conditions the Monitor checks for it."""
 
@@ -39,7 +39,7 @@ class EmtRow:
     delete_list: tuple[Condition, ...]
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Span:
     """An ADD LIST condition of step ``added_by``, continuing in rows ``added_by+1 .. until-1``."""
 
@@ -53,7 +53,7 @@ class Span:
         return range(self.added_by + 1, self.until)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ExecutionMonitoringTable:
     """The EMT of a plan: its steps and the span of every ADD LIST condition."""
 

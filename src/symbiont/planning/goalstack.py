@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import dataclass
 from typing import Protocol
 
 from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef
@@ -45,20 +44,30 @@ from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.world import WorldModel, satisfy
 
 
-@dataclass(slots=True, eq=False)
 class _Entry:
     """A goal on the stack: a condition, the operator it is a precondition of, if any.
 
     ``parent`` is the goal that operator was chosen for; following parents gives the goal's
-    ancestors. Nothing points back down, so finished entries are freed at once.
+    ancestors. Nothing points back down, so finished entries are freed at once. ``chosen`` is
+    the operator chosen to achieve this goal, once the goal has been expanded. (A plain class,
+    not a dataclass: ``symbiont plan`` does not import ``dataclasses``, issue 9.)
     """
 
-    condition: Condition
-    owner: OperatorUse | None
-    parent: _Entry | None
-    last: bool
-    chosen: OperatorUse | None = None
-    """The operator chosen to achieve this goal, once the goal has been expanded."""
+    __slots__ = ("condition", "owner", "parent", "last", "chosen")
+
+    def __init__(
+        self,
+        condition: Condition,
+        owner: OperatorUse | None,
+        parent: _Entry | None,
+        last: bool,
+        chosen: OperatorUse | None = None,
+    ) -> None:
+        self.condition = condition
+        self.owner = owner
+        self.parent = parent
+        self.last = last
+        self.chosen = chosen
 
 
 def _pattern_key(c: Condition) -> tuple[object, ...]:

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Protocol
 
 from symbiont.language.terms import Condition, ObjectTypes, RuleSet
 from symbiont.planning.steps import PlanStep
+from symbiont.values import field, frozen
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class PlanningProblem:
     """The five inputs of the Job Planner (2.2)."""
 
@@ -33,7 +33,7 @@ class PlanningProblem:
         return dict(self.durations)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class SearchProgress:
     """How far a search has got: what a progress line shows while it runs."""
 
@@ -44,7 +44,7 @@ class SearchProgress:
     elapsed_s: float
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Limits:
     """Bounds that make every planner terminate."""
 
@@ -74,7 +74,7 @@ class PlanStatus(enum.Enum):
     """A limit of ``Limits`` was reached first."""
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class PlanResult:
     """The outcome of planning: status, plan (possibly partial), reason and counters."""
 

@@ -12,15 +12,15 @@ rule. A rule without preconditions has PA 100% and PD 0% (no met precondition is
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from symbiont.language.terms import Param, Variable
 from symbiont.planning.steps import OperatorUse
 from symbiont.planning.unify import Bindings, Unifier
 from symbiont.planning.world import WorldModel, satisfy
+from symbiont.values import frozen
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Candidate:
     """An operator whose ADD list matches the goal, with the bindings that match it (2.3.5)."""
 
@@ -30,7 +30,7 @@ class Candidate:
     """What matching binds outside the rule (in the goal's variables)."""
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Score:
     """The two measures of 2.3.6, in percent."""
 

@@ -8,7 +8,6 @@ instantiated PRECONDITIONS, ADD and DELETE lists -- exactly what an EMT row need
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
 
 from symbiont.language.terms import (
     Condition,
@@ -21,9 +20,10 @@ from symbiont.language.terms import (
 )
 from symbiont.planning.unify import Bindings, resolve_condition
 from symbiont.planning.world import WorldModel
+from symbiont.values import frozen
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class PlanStep:
     """One action of a job plan: an operator rule with all its parameters instantiated."""
 
@@ -48,7 +48,7 @@ class UninstantiableError(Exception):
         )
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class OperatorUse:
     """An operator rule with its parameters substituted for one use of it (2.3.7).
 

@@ -12,19 +12,19 @@ the order given, left to right over the plan, and do not overlap.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from symbiont.planning.steps import PlanStep
+from symbiont.values import frozen
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Grouping:
     """Operator names that, appearing consecutively in a plan, form one subtask."""
 
     actions: tuple[str, ...]
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Subtask:
     """A unit of allocation: one or more consecutive plan steps."""
 
@@ -39,7 +39,7 @@ class Subtask:
         return " + ".join(str(e.name) for e in self.elements)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class TaskTree:
     job: str
     subtasks: tuple[Subtask, ...]

@@ -1,0 +1,266 @@
+"""Frozen value classes made without the ``dataclasses`` module (start-up, issue 9).
+
+``@frozen`` makes what ``@dataclass(frozen=True, slots=True)`` makes on Python 3.11: the same
+``__init__`` (defaults, ``field(default_factory=...)``, ``init=False`` fields, ``__post_init__``),
+``__repr__``, ``__eq__`` and ``__hash__`` over the fields that compare, ``__setattr__`` and
+``__delattr__`` raising ``dataclasses.FrozenInstanceError``, ``__slots__``, ``__match_args__``,
+pickling and copying; a method the class defines itself is kept, as ``dataclass`` keeps it.
+``dataclasses.fields``, ``replace``, ``asdict`` and ``is_dataclass`` work on it: its
+``__dataclass_fields__`` are made, importing ``dataclasses``, the first time they are asked
+for. What differs: one ``exec`` per class where ``dataclass`` compiles each method apart and
+builds the class twice, which made the 27 classes every ``symbiont plan`` creates (``language/``,
+``planning/``, ``job.py``) half of its import time; no ``__doc__`` made from the signature; no
+guard in ``__repr__`` against a value that contains itself (a frozen value cannot).
+``tests/test_values.py`` checks each against ``dataclass``. The other packages use
+``dataclasses``.
+"""
+
+from __future__ import annotations
+
+TYPE_CHECKING = False  # not typing's, which ``symbiont --version`` need not import
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from typing import Any, TypeVar, dataclass_transform
+
+    T = TypeVar("T")
+else:
+
+    def dataclass_transform(**_: object) -> object:
+        return lambda f: f
+
+
+class _Missing:
+    def __repr__(self) -> str:
+        return "MISSING"
+
+
+class _Factory:
+    def __repr__(self) -> str:
+        return "<factory>"
+
+
+MISSING: Any = _Missing()
+"""No default given (``dataclasses.MISSING`` stands for the same in a ``Field``)."""
+_FACTORY = _Factory()
+"""An ``__init__`` parameter's default where the field has a default factory."""
+
+
+class Field:
+    """What ``field(...)`` says of one field; ``name`` is set by ``@frozen``."""
+
+    __slots__ = ("name", "annotation", "default", "default_factory", "init", "repr", "compare")
+
+    def __init__(
+        self,
+        default: Any,
+        default_factory: Callable[[], Any] | Any,
+        init: bool,
+        repr: bool,  # noqa: A002 -- dataclasses.field's name
+        compare: bool,
+    ) -> None:
+        if default is not MISSING and default_factory is not MISSING:
+            raise ValueError("cannot specify both default and default_factory")
+        self.name = ""
+        self.annotation = ""
+        self.default = default
+        self.default_factory = default_factory
+        self.init = init
+        self.repr = repr
+        self.compare = compare
+
+
+def field(
+    *,
+    default: Any = MISSING,
+    default_factory: Any = MISSING,
+    init: bool = True,
+    repr: bool = True,  # noqa: A002 -- dataclasses.field's name
+    compare: bool = True,
+) -> Any:
+    """``dataclasses.field`` for a ``@frozen`` class (no ``hash``, ``metadata``, ``kw_only``)."""
+    return Field(default, default_factory, init, repr, compare)
+
+
+@dataclass_transform(frozen_default=True, eq_default=True, field_specifiers=(field, Field))
+def frozen(cls: type[T] | None = None, /, *, eq: bool = True) -> Any:
+    """``@dataclass(frozen=True, slots=True)``, or with ``eq=False`` its ``eq=False``."""
+
+    def wrap(cls: type[T]) -> type[T]:
+        return _make(cls, eq)
+
+    return wrap if cls is None else wrap(cls)
+
+
+def replace(obj: T, /, **changes: Any) -> T:
+    """``dataclasses.replace`` for a ``@frozen`` value, without importing ``dataclasses``."""
+    for f in type(obj).__value_fields__:  # type: ignore[attr-defined]
+        if not f.init:
+            if f.name in changes:
+                raise ValueError(
+                    f"field {f.name} is declared with init=False, it cannot be specified with"
+                    " replace()"
+                )
+            continue
+        if f.name not in changes:
+            changes[f.name] = getattr(obj, f.name)
+    return obj.__class__(**changes)
+
+
+def _fields_of(cls: type) -> list[Field]:
+    out: list[Field] = []
+    seen_default = False
+    for name, annotation in cls.__dict__.get("__annotations__", {}).items():
+        text = annotation if isinstance(annotation, str) else repr(annotation)
+        if text.split("[")[0].rsplit(".", 1)[-1] in ("ClassVar", "InitVar", "KW_ONLY"):
+            raise TypeError(f"{cls.__qualname__}.{name}: @frozen has no {text}")
+        given = cls.__dict__.get(name, MISSING)
+        f = given if isinstance(given, Field) else Field(given, MISSING, True, True, True)
+        f.name, f.annotation = name, text
+        if f.default is not MISSING and type(f.default).__hash__ is None:
+            raise ValueError(
+                f"mutable default {type(f.default)} for field {name} is not allowed:"
+                " use default_factory"
+            )
+        if f.init:
+            has_default = f.default is not MISSING or f.default_factory is not MISSING
+            if seen_default and not has_default:
+                raise TypeError(f"non-default argument {name!r} follows default argument")
+            seen_default = seen_default or has_default
+        out.append(f)
+    return out
+
+
+def _source(cls: type, fields: list[Field], eq: bool) -> tuple[str, list[str]]:
+    """The methods' source, and the names of the methods made (those the class lacks)."""
+    own = cls.__dict__
+    made: list[str] = []
+    lines: list[str] = []
+    params, body = ["self"], []
+    for f in fields:
+        value = f"_dflt_{f.name}"
+        if f.init:
+            if f.default_factory is not MISSING:
+                params.append(f"{f.name}=_FACTORY")
+                value = f"_factory_{f.name}() if {f.name} is _FACTORY else {f.name}"
+            else:
+                params.append(f.name if f.default is MISSING else f"{f.name}=_dflt_{f.name}")
+                value = f.name
+        elif f.default_factory is not MISSING:
+            value = f"_factory_{f.name}()"
+        elif f.default is MISSING:
+            continue  # set by __post_init__, as dataclass leaves it
+        body.append(f"  _set(self, {f.name!r}, {value})")
+    if "__post_init__" in own:
+        body.append("  self.__post_init__()")
+    if "__init__" not in own:
+        made.append("__init__")
+        lines += [f"def __init__({', '.join(params)}):", *(body or ["  pass"])]
+    if "__repr__" not in own:
+        made.append("__repr__")
+        shown = ", ".join(f"{f.name}={{self.{f.name}!r}}" for f in fields if f.repr)
+        lines += ["def __repr__(self):", f'  return f"{{self.__class__.__qualname__}}({shown})"']
+    compared = [f.name for f in fields if f.compare]
+    mine = "".join(f"self.{n}," for n in compared)
+    theirs = "".join(f"other.{n}," for n in compared)
+    if eq and "__eq__" not in own:
+        made.append("__eq__")
+        lines += [
+            "def __eq__(self, other):",
+            "  if other.__class__ is self.__class__:",
+            f"    return ({mine}) == ({theirs})",
+            "  return NotImplemented",
+        ]
+    explicit_hash = own.get("__hash__", MISSING) is not MISSING and not (
+        own.get("__hash__") is None and "__eq__" in own
+    )
+    if eq and not explicit_hash:
+        made.append("__hash__")
+        lines += ["def __hash__(self):", f"  return hash(({mine}))"]
+    if "__setattr__" in own or "__delattr__" in own:
+        raise TypeError(f"cannot overwrite attribute __setattr__ in class {cls.__name__}")
+    made += ["__setattr__", "__delattr__", "__getstate__", "__setstate__"]
+    lines += [
+        "def __setattr__(self, name, value):",
+        "  if type(self) is cls or name in _NAMES:",
+        "    raise _frozen_error(name)",
+        "  super(cls, self).__setattr__(name, value)",
+        "def __delattr__(self, name):",
+        "  if type(self) is cls or name in _NAMES:",
+        "    raise _frozen_error(name)",
+        "  super(cls, self).__delattr__(name)",
+        "def __getstate__(self):",
+        f"  return [{', '.join(f'self.{f.name}' for f in fields)}]",
+        "def __setstate__(self, state):",
+        "  for name, value in zip(_ORDER, state):",
+        "    _set(self, name, value)",
+    ]
+    return "\n".join(lines) + "\n", made
+
+
+def _frozen_error(name: str) -> Exception:
+    from dataclasses import FrozenInstanceError
+
+    return FrozenInstanceError(f"cannot assign to field {name!r}")
+
+
+class _LazyDataclassFields:
+    """``__dataclass_fields__``: ``dataclasses.Field`` objects, made when first asked for."""
+
+    def __get__(self, instance: object, owner: type) -> dict[str, Any]:
+        import dataclasses
+
+        made: dict[str, Any] = {}
+        for f in owner.__dict__["__value_fields__"]:
+            df: Any = dataclasses.field(
+                default=dataclasses.MISSING if f.default is MISSING else f.default,
+                default_factory=(
+                    dataclasses.MISSING if f.default_factory is MISSING else f.default_factory
+                ),
+                init=f.init,
+                repr=f.repr,
+                compare=f.compare,
+            )
+            df.name, df.type, df.kw_only = f.name, f.annotation, False
+            df._field_type = dataclasses._FIELD  # type: ignore[attr-defined]
+            made[f.name] = df
+        type.__setattr__(owner, "__dataclass_fields__", made)
+        return made
+
+
+def _make(cls: type[T], eq: bool) -> type[T]:
+    fields = _fields_of(cls)
+    names = tuple(f.name for f in fields)
+    namespace = {k: v for k, v in cls.__dict__.items() if k not in names and k not in _NOT_COPIED}
+    namespace["__slots__"] = names
+    namespace["__match_args__"] = namespace.get(
+        "__match_args__", tuple(f.name for f in fields if f.init)
+    )
+    namespace["__value_fields__"] = tuple(fields)
+    namespace["__dataclass_fields__"] = _LazyDataclassFields()
+    metaclass: Any = type(cls)
+    made_cls = metaclass(cls.__name__, cls.__bases__, namespace)
+    made_cls.__qualname__ = cls.__qualname__
+    source, made = _source(cls, fields, eq)
+    scope: dict[str, Any] = {
+        "cls": made_cls,
+        "_set": object.__setattr__,
+        "_frozen_error": _frozen_error,
+        "_NAMES": frozenset(names),
+        "_ORDER": names,
+        "_FACTORY": _FACTORY,
+    }
+    for f in fields:
+        scope[f"_dflt_{f.name}"] = f.default
+        scope[f"_factory_{f.name}"] = f.default_factory
+    exec(source, scope)  # noqa: S102 -- the methods above, as dataclasses makes them
+    if "__init__" in made:  # what inspect.signature shows, as of dataclass's
+        annotations = {f.name: f.annotation for f in fields if f.init}
+        scope["__init__"].__annotations__ = {**annotations, "return": None}
+    for name in made:
+        method = scope[name]
+        method.__qualname__ = f"{cls.__qualname__}.{name}"
+        setattr(made_cls, name, method)
+    return made_cls
+
+
+_NOT_COPIED = ("__dict__", "__weakref__")
