@@ -20,6 +20,7 @@ from symbiont.bus.messages import (
     CellChanged,
     CellState,
     CellStateRequested,
+    Checkpoint,
     Choice,
     ContinuingSpan,
     Discrepancy,
@@ -345,5 +346,9 @@ EXAMPLES: tuple[Message, ...] = (
     RunInterrupted(time_s=130.0, sender=EXECUTIVE, job="cranfield", signal="SIGINT", subtask_id=12),
     RunResumed(
         time_s=130.0, sender=EXECUTIVE, job="cranfield", lines=212, subtask_id=12, finding="done"
+    ),
+    Checkpoint(
+        time_s=120.0, sender=EXECUTIVE, file="x.200.checkpoint", sha256="ab" * 32, lines=200,
+        messages=200, version="0.1.0",
     ),
 )

@@ -6,8 +6,11 @@ import os
 import shutil
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
+from symbiont.bus.messages import Checkpoint, from_json
+from symbiont.execution.checkpoint import EVERY_ENV, KEEP_ENV
 from symbiont.execution.crash_points import Finished, killed_at, problems, spread
 from symbiont.interface.cli import main
 
@@ -26,10 +29,32 @@ def run_args(runs: Path, scenario: Path | None = None, *extra: str) -> list[str]
     return args + (["--scenario", str(scenario)] if scenario else [])
 
 
-def run_whole(runs: Path, scenario: Path | None = None) -> Finished:
-    assert main(run_args(runs, scenario)) == 0
+def run_whole(runs: Path, scenario: Path | None = None, every: int = 0) -> Finished:
+    """The uninterrupted run, keeping all its checkpoints (one each ``every`` lines)."""
+    hooks = {KEEP_ENV: "1", **({EVERY_ENV: str(every)} if every else {})}
+    saved = {k: os.environ.get(k) for k in hooks}
+    os.environ.update(hooks)
+    try:
+        assert main(run_args(runs, scenario)) == 0
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
     (log,) = runs.glob("*.jsonl")
     return Finished.of(log)
+
+
+def same_lines(a: Sequence[bytes], b: Sequence[bytes]) -> bool:
+    """The same journal lines, but for the names and digests of checkpoint files (another
+    process pickles its sets in another order, and names its journal by its start)."""
+
+    def plain(line: bytes) -> object:
+        m = from_json(line.decode())
+        return (m.lines, m.messages, m.time_s) if isinstance(m, Checkpoint) else line
+
+    return [plain(x) for x in a] == [plain(x) for x in b]
 
 
 def check_resumed(log: Path, whole: Finished) -> None:

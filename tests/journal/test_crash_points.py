@@ -18,6 +18,7 @@ from journal_support import (
     killed_at,
     run_args,
     run_whole,
+    same_lines,
     spread,
 )
 
@@ -73,7 +74,7 @@ def test_a_real_sigkill_leaves_the_prefix_and_resumes(fault_free: Finished, tmp_
         assert killed.returncode == -9, killed.stderr
         (log,) = runs.glob("*.jsonl")
         lines = log.read_bytes().splitlines(keepends=True)
-        assert len(lines) == k and lines[1:] == list(fault_free.lines[1:k])
+        assert len(lines) == k and same_lines(lines[1:], fault_free.lines[1:k])
         resumed = cli("resume", str(log), cwd=tmp_path)
         assert resumed.returncode == 0, resumed.stderr
         assert "completed" in resumed.stdout and "Traceback" not in resumed.stderr

@@ -16,11 +16,11 @@ one to the next, so a whole job takes milliseconds; with a ``RealClock`` it wait
 from __future__ import annotations
 
 import heapq
-import itertools
 import queue
 import random
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import partial
 from typing import Protocol
 
 from symbiont.allocation.resources import Capability, Resource
@@ -69,6 +69,10 @@ class Inbox:
             n += 1
 
 
+def _nothing() -> None:
+    """No deadline to act on."""
+
+
 class Scheduler:
     """Timed callbacks over one clock; the bus is drained before each next event.
 
@@ -87,15 +91,20 @@ class Scheduler:
         self.inbox = inbox
         self.holds = 0
         self._queue: list[tuple[float, int, bool, Callable[[], None]]] = []
-        self._order = itertools.count()
+        self._order = 0
+        """Events due at one time run in the order they were set (a plain int: it pickles)."""
         self.stopped = False
         self.deadline: float | None = None
         """Simulated time past which ``on_deadline`` is called, once (issue 15)."""
-        self.on_deadline: Callable[[], None] = lambda: None
+        self.on_deadline: Callable[[], None] = _nothing
 
     def at(self, t: float, callback: Callable[[], None], cell: bool = False) -> None:
         if not self.stopped:
-            heapq.heappush(self._queue, (t, next(self._order), cell, callback))
+            self._push(t, cell, callback)
+
+    def _push(self, t: float, cell: bool, callback: Callable[[], None]) -> None:
+        self._order += 1
+        heapq.heappush(self._queue, (t, self._order, cell, callback))
 
     def stop(self) -> None:
         """End the run: every event still waiting is dropped, no new one is kept, nothing
@@ -124,7 +133,7 @@ class Scheduler:
         if self.deadline is not None and t > self.deadline:
             self.clock.advance_to(max(self.deadline, self.clock.now()))
             self.deadline = None
-            heapq.heappush(self._queue, (t, next(self._order), cell, callback))
+            self._push(t, cell, callback)
             self.on_deadline()
             return
         self.clock.advance_to(max(t, self.clock.now()))
@@ -160,9 +169,11 @@ class Scheduler:
         limit: int = 10_000_000,
         sync: Barrier | None = None,
         stop: Callable[[], bool] | None = None,
+        safe_point: Callable[[], None] | None = None,
     ) -> None:
         """Deliver messages and run events until nothing is left to do, or ``stop()``
-        (checked before each event, with the bus drained: a safe point).
+        (checked before each event, with the bus drained: a safe point, where
+        ``safe_point()`` is called too -- a checkpoint may be taken there).
 
         With ``sync`` (modules in other processes, ``symbiont.execution.sync``) the clock
         moves only past instants at which every process is quiescent, to the earliest next
@@ -172,6 +183,8 @@ class Scheduler:
             self.bus.run_until_idle()
             if self.stopped or (stop is not None and stop()):
                 return
+            if safe_point is not None:
+                safe_point()
             if self.inbox is not None and self._from_outside():
                 continue
             if sync is None:
@@ -366,24 +379,24 @@ class SimulatedResource:
         self.current = d
         self.drawn = Drawn(d, now + seconds, seconds, success, outcome)
 
-        def done() -> None:
-            if self.current is not d:
-                return
-            self.current = None
-            if success:
-                self.on_done(d)
-            self.bus.publish(
-                SubtaskCompleted(
-                    time_s=self.scheduler.clock.now(),
-                    sender=self.name,
-                    subtask_id=d.subtask_id,
-                    resource=self.name,
-                    actual_s=seconds,
-                    outcome=outcome,
-                )
-            )
+        self.scheduler.after(seconds, partial(self._done, d, success, seconds, outcome), cell=True)
 
-        self.scheduler.after(seconds, done, cell=True)
+    def _done(self, d: Dispatch, success: bool, seconds: float, outcome: str) -> None:
+        if self.current is not d:
+            return
+        self.current = None
+        if success:
+            self.on_done(d)
+        self.bus.publish(
+            SubtaskCompleted(
+                time_s=self.scheduler.clock.now(),
+                sender=self.name,
+                subtask_id=d.subtask_id,
+                resource=self.name,
+                actual_s=seconds,
+                outcome=outcome,
+            )
+        )
 
     def finish_unreported(self) -> Drawn | None:
         """The modules died while this resource was doing its subtask: it finishes it all

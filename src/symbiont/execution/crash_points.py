@@ -2,7 +2,9 @@
 
 A run is deterministic, so the journal a SIGKILL right after line k leaves is the
 uninterrupted run's first k lines (``SYMBIONT_CRASH_AFTER_MESSAGE=k`` does the real kill;
-the tests check on real processes that the two agree). ``killed_at`` writes that journal,
+the tests check on real processes that the two agree), beside the checkpoint files the run
+had then (``symbiont.execution.checkpoint``; the uninterrupted run keeps them all, with
+``SYMBIONT_KEEP_CHECKPOINTS=1``). ``killed_at`` writes that journal and those files,
 ``problems`` says what is wrong with a resumed one, measured against the uninterrupted run:
 
 * the job completed and its goal holds -- the journal has ``JobCompleted``;
@@ -17,6 +19,8 @@ Used by ``tests/journal`` and by ``benchmarks/journal_soak.py`` (``make soak``).
 from __future__ import annotations
 
 import collections
+import os
+import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +28,7 @@ from pathlib import Path
 from symbiont.bus.errors import EventLogError
 from symbiont.bus.log import read_events
 from symbiont.bus.messages import (
+    Checkpoint,
     JobCompleted,
     Message,
     PlanReady,
@@ -41,12 +46,19 @@ class Finished:
     log: Path
     lines: tuple[bytes, ...]
     world: frozenset[str]
+    checkpoints: tuple[tuple[int, Path], ...] = ()
+    """The run's checkpoint files, by the journal lines before each (kept, not removed)."""
 
     @classmethod
     def of(cls, log: Path) -> Finished:
         events = read_events(log)
         lines = tuple(log.read_bytes().splitlines(keepends=True))
-        return cls(log, lines, replay_world(events))
+        kept = tuple(
+            (m.lines, log.parent / m.file)
+            for m in events
+            if isinstance(m, Checkpoint) and (log.parent / m.file).exists()
+        )
+        return cls(log, lines, replay_world(events), kept)
 
 
 def accepted(events: Sequence[Message]) -> list[int]:
@@ -55,10 +67,17 @@ def accepted(events: Sequence[Message]) -> list[int]:
 
 
 def killed_at(whole: Finished, k: int, folder: Path) -> Path:
-    """The journal a SIGKILL right after line k of ``whole`` leaves, in ``folder``."""
+    """The journal a SIGKILL right after line k of ``whole`` leaves, in ``folder``, with
+    the checkpoint files it leaves: the one its latest record names, and a newer one whose
+    record the kill cut off."""
     folder.mkdir(parents=True, exist_ok=True)
     log = folder / whole.log.name
     log.write_bytes(b"".join(whole.lines[:k]))
+    recorded = [p for lines, p in whole.checkpoints if lines + 1 <= k]
+    unrecorded = [p for lines, p in whole.checkpoints if lines == k]
+    for p in recorded[-1:] + unrecorded:
+        shutil.copyfile(p, folder / p.name)
+        os.chmod(folder / p.name, 0o600)
     return log
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import msgspec
 
@@ -227,21 +228,21 @@ class Executive:
             delay = self.options.handover_s
         self.holder = assignment.resource
 
-        def send() -> None:
-            self.attempts[subtask.id] = self.attempts.get(subtask.id, 0) + 1
-            self.in_flight = Dispatch(
-                time_s=self._now(),
-                sender=EXECUTIVE,
-                subtask_id=subtask.id,
-                elements=subtask.elements,
-                resource=assignment.resource,
-                expected_s=assignment.expected_s,
-                attempt=self.attempts[subtask.id],
-                label=subtask.label,
-            )
-            self.bus.publish(self.in_flight)
+        self.scheduler.after(delay, partial(self._send, subtask, assignment))
 
-        self.scheduler.after(delay, send)
+    def _send(self, subtask: SubtaskData, assignment: Assignment) -> None:
+        self.attempts[subtask.id] = self.attempts.get(subtask.id, 0) + 1
+        self.in_flight = Dispatch(
+            time_s=self._now(),
+            sender=EXECUTIVE,
+            subtask_id=subtask.id,
+            elements=subtask.elements,
+            resource=assignment.resource,
+            expected_s=assignment.expected_s,
+            attempt=self.attempts[subtask.id],
+            label=subtask.label,
+        )
+        self.bus.publish(self.in_flight)
 
     def module_lost(self, module: str) -> None:
         """A module of the cell went away: stop dispatching and tell the human."""

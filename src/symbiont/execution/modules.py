@@ -221,7 +221,7 @@ class HumanInterface:
         decided_by: str = "human",
     ) -> None:
         self.bus, self.clock, self.approver = bus, clock, approver
-        self.decider = decider or (lambda request: "replan")
+        self.decider = decider or replan
         self.decided_by = decided_by
         bus.respond(ApprovalRequested, self.approve)
         bus.respond(HumanDecisionRequested, self.decide)
@@ -268,6 +268,11 @@ class HumanInterface:
         return AllocationApproved(
             time_s=now, sender=HUMAN_INTERFACE, correlation_id=cid, overrides=overrides
         )
+
+
+def replan(request: HumanDecisionRequested) -> str:
+    """With no decider: every problem is replanned."""
+    return "replan"
 
 
 def approve_all(request: ApprovalRequested) -> tuple[bool, tuple[Override, ...]]:

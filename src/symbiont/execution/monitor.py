@@ -46,6 +46,7 @@ readings, 3.2.3), ``monitor_decisions`` (the questions to the human and the reco
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from functools import partial
 
 from symbiont.allocation.learning import Observation, observation_of
 from symbiont.bus.bus import Bus
@@ -174,7 +175,7 @@ class AutomatedMonitor(Decisions):
         run = self.running
         if changed and run is not None and not run.stopped and not self._check_due:
             self._check_due = True  # once the frame is in: at this instant, after the others
-            self.scheduler.after(0.0, lambda: self._changed(run))
+            self.scheduler.after(0.0, partial(self._changed, run))
 
     def _changed(self, run: Running) -> None:
         self._check_due = False
@@ -235,21 +236,21 @@ class AutomatedMonitor(Decisions):
         return self.continuing_of.get(run.subtask.id, [])
 
     def _schedule_sample(self, run: Running) -> None:
-        def sample() -> None:
-            if self.running is not run or run.stopped or self._awaiting is not None:
-                return
-            self._check("continuing", self._continuing(run))
-            if self.running is not run or run.stopped:
-                return
-            elapsed = self.clock.now() - run.start_s
-            limit = run.dispatch.expected_s * (1 + self.options.time_tolerance)
-            if not run.over and elapsed > limit:
-                run.over = True
-                self._overrun(run, elapsed)
-            if self.running is run and not run.stopped:
-                self._schedule_sample(run)
+        self.scheduler.after(self.options.sample_s, partial(self._sample, run))
 
-        self.scheduler.after(self.options.sample_s, sample)
+    def _sample(self, run: Running) -> None:
+        if self.running is not run or run.stopped or self._awaiting is not None:
+            return
+        self._check("continuing", self._continuing(run))
+        if self.running is not run or run.stopped:
+            return
+        elapsed = self.clock.now() - run.start_s
+        limit = run.dispatch.expected_s * (1 + self.options.time_tolerance)
+        if not run.over and elapsed > limit:
+            run.over = True
+            self._overrun(run, elapsed)
+        if self.running is run and not run.stopped:
+            self._schedule_sample(run)
 
     def _check(
         self, check: str, conditions: Sequence[Condition], expected: Iterable[Condition] = ()
@@ -372,7 +373,7 @@ class AutomatedMonitor(Decisions):
             self.scheduler.after(0.0, self._settle)
             # a sensor that never reports again (its process gone) is unknown by then
             wait = self.options.stale_s + self.options.sample_s
-            self.scheduler.after(wait, lambda: self._stop_waiting(m))
+            self.scheduler.after(wait, partial(self._stop_waiting, m))
             return
         self._settled = None
         if self.learn is not None:

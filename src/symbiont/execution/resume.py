@@ -31,7 +31,7 @@ the same way, so a run can stop and resume any number of times.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.learning import Learner
@@ -46,6 +46,7 @@ from symbiont.bus.messages import (
     RESUME_DECISIONS,
     AllocationApproved,
     ApprovalRequested,
+    Checkpoint,
     Dispatch,
     HumanDecision,
     HumanDecisionRequested,
@@ -58,7 +59,8 @@ from symbiont.bus.messages import (
     SubtaskCompleted,
     WorldModelUpdated,
 )
-from symbiont.execution.modules import Approver, Decider
+from symbiont.execution.checkpoint import Checkpointer, checkpointable, latest, load, outside
+from symbiont.execution.modules import Approver, Decider, replan
 from symbiont.execution.run import (
     Interrupts,
     Monitoring,
@@ -115,15 +117,23 @@ class _Replayer:
 
     @property
     def replaying(self) -> bool:
+        self._skip()
         return self.i < len(self.expected)
+
+    def _skip(self) -> None:
+        """Past the checkpoint records: written beside the bus, not sent on it."""
+        while self.i < len(self.expected) and isinstance(self.expected[self.i], Checkpoint):
+            self.i += 1
 
     def boundary(self) -> Message | None:
         """The marker the replay has reached, or ``None``; ``self.expected`` ends: END."""
+        self._skip()
         if self.i < len(self.expected) and isinstance(self.expected[self.i], _MARKERS):
             return self.expected[self.i]
         return None
 
     def __call__(self, m: Message) -> None:
+        self._skip()
         if self.i >= len(self.expected):
             self.live.write(m)
             return
@@ -137,6 +147,9 @@ class _Replayer:
                 f" {_brief(m)} (changed job files or another Symbiont version)",
             )
         self.i += 1
+
+    write = __call__
+    """What a checkpoint of the run (not resumed) names its journal's writer by."""
 
     def diverged(self, why: str) -> EventLogError:
         e = self.expected[self.i]
@@ -172,8 +185,11 @@ def resume_job(
     interrupts: Interrupts | None = None,
     watch: Callable[[Message], None] | None = None,
     crash_after: int | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> RunSummary:
-    """Rebuild the run of ``journal`` and go on with it to its end (see the docstring).
+    """Rebuild the run of ``journal`` and go on with it to its end (see the docstring):
+    from its latest checkpoint if it has one that loads (``symbiont.execution.checkpoint``;
+    else ``warn`` is told why, in a line), replaying only the journal after it.
 
     ``journal`` must begin with its ``RunStarted`` and must not end the job already."""
     header = journal.events[0]
@@ -183,19 +199,34 @@ def resume_job(
     )
     replayer = _Replayer(journal, live, exact_time=not _realtime_run(header))
     clock = ReplayClock()
-    holder: list[Wiring] = []
-    sinks = [s for s in (replayer, watch) if s is not None]
+    approver = _approver(replayer, setup.approver)
+    loaded = None
     try:
-        w = wire(
-            setup.job, setup.resources, policy=setup.policy, planner=setup.planner,
-            seed=setup.seed, clock=clock, approver=_approver(replayer, setup.approver),
-            sinks=sinks, limits=setup.limits, monitoring=setup.monitoring,
-            decider=_decider(replayer, setup, holder), learner=setup.learner,
-            explorer=setup.explorer, truth=setup.truth, run_id=header.run_id, header=header,
-            decided_by="human" if setup.decider is not None else "script",
-        )  # fmt: skip
-        holder.append(w)
-        w.scheduler.after(0.0, w.executive.start)
+        if _may_checkpoint(setup, header):
+            loaded, why = load(journal, _objects(setup, replayer, clock, approver, watch))
+            if why and warn is not None:
+                warn(why)
+        elif latest(journal.events) is not None and warn is not None:
+            warn(f"{journal.path}: warning: the job files changed (--force): its checkpoints"
+                 " are not used; replaying the whole journal")  # fmt: skip
+        if loaded is not None:
+            w = loaded.wiring
+            replayer.i = loaded.index + 1
+            _rejoin(w, replayer, setup, watch)
+        else:
+            sinks = [s for s in (replayer, watch) if s is not None]
+            human = JournalDecider(replayer, _live_decider(setup), setup.decider is not None)
+            w = wire(
+                setup.job, setup.resources, policy=setup.policy, planner=setup.planner,
+                seed=setup.seed, clock=clock, approver=approver, sinks=sinks,
+                limits=setup.limits, monitoring=setup.monitoring, decider=human,
+                learner=setup.learner, explorer=setup.explorer, truth=setup.truth,
+                run_id=header.run_id, header=header,
+                decided_by="human" if setup.decider is not None else "script",
+            )  # fmt: skip
+            human.wiring = w
+            w.scheduler.after(0.0, w.executive.start)
+        start = replayer.i
         while True:
             marker = _replay(w, replayer)
             if marker is None:
@@ -211,10 +242,75 @@ def resume_job(
             clock.advance_to(max(clock.now(), journal.events[-1].time_s))
         clock.go_live(setup.realtime)
         _cross(w, len(journal.events), setup.forced, _interrupted_before(replayer))
-        drive(w, interrupts or Interrupts(), live.write)
+        checkpoints = None
+        if _may_checkpoint(setup, header) and checkpointable(w):
+            names = outside(w, replayer, watch, setup.decider, {"approver": approver})
+            checkpoints = Checkpointer(w, live, lambda: names)
+        drive(w, interrupts or Interrupts(), live.write, checkpoints)
     finally:
         live.close()
-    return summarize(w, journal.path)
+    summary = summarize(w, journal.path)
+    return replace(
+        summary,
+        replayed=len(journal.events) - start,
+        checkpoint=loaded.record.file if loaded is not None else "",
+    )
+
+
+def _may_checkpoint(setup: ResumeSetup, header: RunStarted) -> bool:
+    """Checkpoints are used, and taken, unless the job files changed (``--force``: the
+    state saved is of the old files), the run learns or explores (the learner belongs to
+    the command, which saves it), or it keeps real time."""
+    return (
+        not setup.forced
+        and setup.learner is None
+        and setup.explorer is None
+        and not _realtime_run(header)
+        and setup.realtime is None
+    )
+
+
+def _objects(
+    setup: ResumeSetup,
+    replayer: _Replayer,
+    clock: ReplayClock,
+    approver: Approver,
+    watch: Callable[[Message], None] | None,
+) -> dict[str, object]:
+    """What a checkpoint names and this resume gives: the objects of this process."""
+    out: dict[str, object] = {"journal": replayer, "clock": clock, "job": setup.job}
+    out["resources"] = setup.resources
+    for i, r in enumerate(setup.resources):
+        out[f"resource {i}"] = r
+    if setup.monitoring is not None:
+        out["monitoring"] = setup.monitoring
+        out["model"] = setup.monitoring.model
+    out["watch"] = watch if watch is not None else _unwatched
+    out["approver"] = approver
+    if setup.decider is not None:
+        out["decider"] = setup.decider
+    return out
+
+
+def _unwatched(m: Message) -> None:
+    """The place of a run's watcher when the resume has none."""
+
+
+def _rejoin(
+    w: Wiring, replayer: _Replayer, setup: ResumeSetup, watch: Callable[[Message], None] | None
+) -> None:
+    """A run loaded from a checkpoint: its human answers from the journal, then live."""
+    assert w.human is not None
+    decider = w.human.decider
+    live = decider.live if isinstance(decider, JournalDecider) else decider
+    human = JournalDecider(replayer, live, setup.decider is not None)
+    human.wiring = w
+    w.human.decider = human
+    bus = _in_process(w)
+    if watch is None:
+        bus._sinks = [s for s in bus._sinks if s is not _unwatched]
+    elif watch not in bus._sinks:
+        bus._sinks.append(watch)
 
 
 def _realtime_run(header: RunStarted) -> bool:
@@ -341,30 +437,40 @@ def _approver(replayer: _Replayer, live: Approver) -> Approver:
     return approve
 
 
-def _decider(replayer: _Replayer, setup: ResumeSetup, holder: list[Wiring]) -> Decider:
-    """The human's decisions: the journal's while it lasts; then the live human's, and for
-    the question of a resume with no human at the terminal, the simulated human's, who
-    looks at the cell: done if every ADD list of the subtask holds in it."""
+def _live_decider(setup: ResumeSetup) -> Decider:
     from symbiont.execution.scenario import ScriptedHuman
 
-    live: Decider = setup.decider or (
-        ScriptedHuman(setup.monitoring.scenario) if setup.monitoring else (lambda r: "replan")
-    )
+    if setup.decider is not None:
+        return setup.decider
+    return ScriptedHuman(setup.monitoring.scenario) if setup.monitoring else replan
 
-    def decide(request: HumanDecisionRequested) -> str:
+
+class JournalDecider:
+    """The human's decisions: the journal's while it lasts; then the live human's, and for
+    the question of a resume with no human at the terminal, the simulated human's, who
+    looks at the cell: done if every ADD list of the subtask holds in it.
+
+    ``live`` is the human's (``asks``: a person, at the terminal) or the scenario's script,
+    whose answers are run state: a checkpoint keeps them."""
+
+    def __init__(self, replayer: _Replayer, live: Decider, asks: bool) -> None:
+        self.replayer, self.live, self.asks = replayer, live, asks
+        self.wiring: Wiring | None = None
+
+    def __call__(self, request: HumanDecisionRequested) -> str:
+        replayer, live = self.replayer, self.live
         reply = replayer.replies.get(request.correlation_id) if replayer.replaying else None
         if isinstance(reply, HumanDecision):
-            if setup.decider is None and request.options != RESUME_DECISIONS:
+            if not self.asks and request.options != RESUME_DECISIONS:
                 live(request)  # the script's answers go on from where the run was
             return reply.decision
         if request.options != RESUME_DECISIONS:
             return live(request)
-        if setup.decider is not None:
-            answer = setup.decider(request)
+        if self.asks:
+            answer = live(request)
             return answer if answer in RESUME_DECISIONS else "redo"
-        return "done" if _done_in_cell(holder[0], request.subtask_id) else "redo"
-
-    return decide
+        assert self.wiring is not None
+        return "done" if _done_in_cell(self.wiring, request.subtask_id) else "redo"
 
 
 def _done_in_cell(w: Wiring, subtask_id: int) -> bool:

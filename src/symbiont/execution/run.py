@@ -44,6 +44,7 @@ from symbiont.bus.messages import (
     WorldModelUpdated,
 )
 from symbiont.execution.cell import Inbox
+from symbiont.execution.checkpoint import Checkpointer, checkpointable, outside
 from symbiont.execution.convert import conditions_from, patterns_from
 from symbiont.execution.header import run_started
 from symbiont.execution.modules import Approver, Decider, approve_all
@@ -131,6 +132,11 @@ class RunSummary:
     """The subtasks the first allocation gave to a resource to learn (exploration)."""
     interrupted: str = ""
     """The signal that stopped the run (``SIGINT``, ``SIGTERM``; outcome ``interrupted``)."""
+    replayed: int = 0
+    """A resumed run: how many lines of its journal the resume replayed (after the
+    checkpoint it started from, or all of them)."""
+    checkpoint: str = ""
+    """A resumed run: the checkpoint file it started from, if any."""
 
     @property
     def completed(self) -> bool:
@@ -248,17 +254,27 @@ def run_job(
             header=header,
         )  # fmt: skip
         w.scheduler.after(0.0, w.executive.start)
-        drive(w, interrupts or Interrupts(), log.write if log else None)
+        checkpoints = None
+        if log is not None and explorer is None and learner is None and checkpointable(w):
+            names = outside(w, log, watch, decider)
+            checkpoints = Checkpointer(w, log, lambda: names)
+        drive(w, interrupts or Interrupts(), log.write if log else None, checkpoints)
     finally:
         if log is not None:
             log.close()
     return summarize(w, log.path if log is not None else None)
 
 
-def drive(w: Wiring, interrupts: Interrupts, write: Callable[[Message], None] | None) -> None:
+def drive(
+    w: Wiring,
+    interrupts: Interrupts,
+    write: Callable[[Message], None] | None,
+    safe_point: Callable[[], None] | None = None,
+) -> None:
     """Run to the end of the job, or to the safe point a signal asks for: with one signal,
     between subtasks; with two, at once, the running subtask interrupted (3.2.1). An
-    interrupted run's journal ends with a ``RunInterrupted`` record."""
+    interrupted run's journal ends with a ``RunInterrupted`` record. ``safe_point`` is
+    called at every safe point (``symbiont.execution.checkpoint``)."""
     executive = w.executive
 
     def stop() -> bool:
@@ -266,7 +282,7 @@ def drive(w: Wiring, interrupts: Interrupts, write: Callable[[Message], None] | 
             return False
         return interrupts.count >= 2 or executive.in_flight is None
 
-    w.scheduler.run(sync=w.sync, stop=stop)
+    w.scheduler.run(sync=w.sync, stop=stop, safe_point=safe_point)
     if not stop():
         return
     d = executive.in_flight

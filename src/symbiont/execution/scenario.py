@@ -39,6 +39,7 @@ from __future__ import annotations
 import random
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 from symbiont.bus.bus import Bus
@@ -300,19 +301,19 @@ class FaultInjector:
             f" (step {f.step})" if f.step is not None else ""
         )
 
-        def drop() -> None:
-            if self.running != d.subtask_id:
-                self.failed_to_happen.append(f"{what} did not happen: the subtask ended first")
-                return
-            held = self.world.drop()
-            if held is None:
-                self.failed_to_happen.append(f"{what} did not happen: nothing was held")
-                return
-            now = self.scheduler.clock.now()
-            self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
-            self.publish()
+        self.scheduler.after(max(0.0, f.at) * d.expected_s, partial(self._drop, d, what))
 
-        self.scheduler.after(max(0.0, f.at) * d.expected_s, drop)
+    def _drop(self, d: Dispatch, what: str) -> None:
+        if self.running != d.subtask_id:
+            self.failed_to_happen.append(f"{what} did not happen: the subtask ended first")
+            return
+        held = self.world.drop()
+        if held is None:
+            self.failed_to_happen.append(f"{what} did not happen: nothing was held")
+            return
+        now = self.scheduler.clock.now()
+        self.events.append(FaultEvent(now, "drop", d.subtask_id, f"dropped({held})"))
+        self.publish()
 
     def not_happened(self) -> list[str]:
         """The faults due that did not happen, and the step faults never reached (the plan

@@ -13,6 +13,7 @@ from __future__ import annotations
 import random
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.learning import Learner, Observation, observation_of
@@ -60,6 +61,7 @@ from symbiont.execution.person import PersonResource
 from symbiont.execution.scenario import FaultEvent, FaultInjector, Scenario, ScriptedHuman
 from symbiont.execution.timeline import TimelineBuilder
 from symbiont.job import Job
+from symbiont.language.terms import Condition
 from symbiont.monitoring.intake import LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
 from symbiont.monitoring.simulated import SimulatedSensors
@@ -188,6 +190,8 @@ class Wiring:
     """The signal that stopped the run (``SIGINT``, ``SIGTERM``), if one did."""
     faults_seen: list[FaultEvent] = field(default_factory=list)
     """The faults the cell said happened (``FaultInjected``), when it is a process of its own."""
+    human: HumanInterface | None = None
+    """The human's side: its approver and decider belong to the process, not the run."""
 
 
 def wire(
@@ -245,7 +249,7 @@ def wire(
     bus.add_sink(timeline)
     for sink in sinks:
         bus.add_sink(sink)
-    learn = None if learner is None else _learning(learner, recorder, run_id)
+    learn = None if learner is None else _Learning(learner, recorder, run_id)
     if truth is not None:
         _same_resources(truth, resources)
     if header is not None:
@@ -280,18 +284,14 @@ def wire(
     answered_by = "human"
     if decider is None and monitoring is not None and monitoring.watch:
         decider, answered_by = ScriptedHuman(monitoring.scenario), "script"
-    HumanInterface(bus, clock, approver, decider, decided_by or answered_by)
+    human = HumanInterface(bus, clock, approver, decider, decided_by or answered_by)
     settings = ExecutiveOptions(planner, policy, resources.handover_s, watching, resources.names)
     executive = Executive(bus, clock, scheduler, job, settings)
     injector: FaultInjector | None = None
     monitor: AutomatedMonitor | None = None
     sensors: SimulatedSensors | None = None
 
-    def perform(d: Dispatch) -> None:
-        """A subtask succeeded in the cell: its effects happen in the true world."""
-        missed = injector is not None and injector.missed(d.subtask_id)
-        perform_subtask(world, rows_of(executive, d.subtask_id), missed)
-
+    perform = Performer(world, executive)
     cell = truth if truth is not None else resources
     seeds = resource_seeds(cell, rng)
     simulated = {
@@ -307,7 +307,7 @@ def wire(
     elif monitoring is not None:
         sensors = SimulatedSensors(
             monitoring.model,
-            lambda: tuple(world.true_state),
+            partial(_true_state, world),
             random.Random(rng.random()),
         )
         injector = FaultInjector(
@@ -320,6 +320,7 @@ def wire(
             random.Random(rng.random()),
             actions=[r.name for r in job.problem.rules],
         )
+        perform.injector = injector
     if "monitor" in external and "sensors" not in elsewhere:
         raise BusError("--external monitor needs --external sensors: it reads pushed readings")
     if monitoring is not None and sensors is not None and watching and "monitor" not in external:
@@ -330,10 +331,9 @@ def wire(
         monitor = AutomatedMonitor(
             bus, clock, scheduler, job, monitoring.model, read,
             monitoring.fixes or PlanFixes(), monitoring.options, learn,
-            who_else=lambda elements, now_on: who_else(resources, elements, now_on),
-            inspect=None if read is not sensors else (
-                lambda goal: satisfy(world.true_state, goal, unifier, {}) is not None
-            ),  # the cell is inspected where its sensors are
+            who_else=partial(who_else, resources),
+            inspect=None if read is not sensors else partial(_holds_in_cell, world, unifier),
+            # the cell is inspected where its sensors are
         )  # fmt: skip
     elif learn is not None:
         _observe_completions(bus, learn)
@@ -357,7 +357,7 @@ def wire(
     return Wiring(
         job, resources, seed, monitoring, clock, bus, scheduler, recorder, timeline, executive,
         world, simulated, injector, monitor, sensors, run_id=run_id, sync=sync,
-        watching=watching, faults_seen=faults_seen,
+        watching=watching, faults_seen=faults_seen, human=human,
     )  # fmt: skip
 
 
@@ -365,51 +365,73 @@ def _bound(bus: Transport, scheduler: Scheduler, executive: Executive, clock: Cl
     """No run that cannot end (issue 15): an aborted job stops the simulation, whoever
     aborted it, and simulated (virtual) time is bounded by 20 times the first expected
     makespan."""
-    bus.subscribe(JobAborted, lambda m: scheduler.stop())
+    bus.subscribe(JobAborted, partial(_stop, scheduler))
     virtual = bool(getattr(clock, "virtual", False))
+    bus.add_sink(Deadline(scheduler, executive, clock, virtual))  # a reply: sinks see it
 
-    def deadline(m: Message) -> None:
+
+def _stop(scheduler: Scheduler, m: JobAborted) -> None:
+    scheduler.stop()
+
+
+@dataclass(slots=True)
+class Deadline:
+    """Sets the simulated-time bound at the first allocation's expected makespan."""
+
+    scheduler: Scheduler
+    executive: Executive
+    clock: Clock
+    virtual: bool
+
+    def __call__(self, m: Message) -> None:
         if not isinstance(m, AllocationProposed) or m.expected_makespan_s <= 0:
             return
+        scheduler = self.scheduler
         # on a real clock, time is the wall's: at a high speed, computing counts too
-        if scheduler.deadline is None and not scheduler.stopped and virtual:
-            scheduler.deadline = clock.now() + TIME_BOUND * m.expected_makespan_s
+        if scheduler.deadline is None and not scheduler.stopped and self.virtual:
             bound = TIME_BOUND * m.expected_makespan_s
-            scheduler.on_deadline = lambda: executive.abort(
+            scheduler.deadline = self.clock.now() + bound
+            scheduler.on_deadline = partial(
+                self.executive.abort,
                 f"simulated time passed {TIME_BOUND:g} times the expected makespan"
-                f" ({bound:.0f} s of {m.expected_makespan_s:.0f} s expected)"
+                f" ({bound:.0f} s of {m.expected_makespan_s:.0f} s expected)",
             )
 
-    bus.add_sink(deadline)  # a reply: sinks see it, subscribers do not
 
-
-def _learning(
-    learner: Learner, recorder: Recorder, run_id: str
-) -> Callable[[Observation, Message], None]:
+@dataclass(slots=True)
+class _Learning:
     """What the run learns from: an observation read from ``message``, stamped with the run
     id and the message's number."""
 
-    def learn(observation: Observation, message: Message) -> None:
-        number = recorder.numbers.pop(message, 0)
-        learner.observe(replace(observation, run=run_id, message=number))
+    learner: Learner
+    recorder: Recorder
+    run_id: str
 
-    return learn
+    def __call__(self, observation: Observation, message: Message) -> None:
+        number = self.recorder.numbers.pop(message, 0)
+        self.learner.observe(replace(observation, run=self.run_id, message=number))
+
+
+@dataclass(slots=True)
+class _Completions:
+    """Without the Automated Monitor, each completed subtask is observed as it reports."""
+
+    learn: Callable[[Observation, Message], None]
+    dispatched: dict[int, Dispatch] = field(default_factory=dict)
+
+    def dispatch(self, d: Dispatch) -> None:
+        self.dispatched[d.subtask_id] = d
+
+    def completed(self, m: SubtaskCompleted) -> None:
+        d = self.dispatched.pop(m.subtask_id, None)
+        if d is not None:
+            self.learn(observation_of(d, m), m)
 
 
 def _observe_completions(bus: Bus, learn: Callable[[Observation, Message], None]) -> None:
-    """Without the Automated Monitor, each completed subtask is observed as it reports."""
-    dispatched: dict[int, Dispatch] = {}
-
-    def dispatch(d: Dispatch) -> None:
-        dispatched[d.subtask_id] = d
-
-    def completed(m: SubtaskCompleted) -> None:
-        d = dispatched.pop(m.subtask_id, None)
-        if d is not None:
-            learn(observation_of(d, m), m)
-
-    bus.subscribe(Dispatch, dispatch)
-    bus.subscribe(SubtaskCompleted, completed)
+    completions = _Completions(learn)
+    bus.subscribe(Dispatch, completions.dispatch)
+    bus.subscribe(SubtaskCompleted, completions.completed)
 
 
 def _same_resources(truth: Resources, resources: Resources) -> None:
@@ -446,3 +468,26 @@ def who_else(resources: Resources, elements: tuple[str, ...], now_on: str) -> tu
 def rows_of(executive: Executive, subtask_id: int) -> Rows:
     """The (PRECONDITIONS, ADD, DELETE) lists of a subtask's elements, from the current EMT."""
     return rows_in(executive.subtasks, executive.emt, subtask_id)
+
+
+@dataclass(slots=True)
+class Performer:
+    """A subtask succeeded in the cell: its effects happen in the true world (unless the
+    action cannot happen in it, or the fault injector made the grasp miss)."""
+
+    world: SimulatedWorld
+    executive: Executive
+    injector: FaultInjector | None = None
+
+    def __call__(self, d: Dispatch) -> None:
+        injector = self.injector
+        missed = injector is not None and injector.missed(d.subtask_id)
+        perform_subtask(self.world, rows_of(self.executive, d.subtask_id), missed)
+
+
+def _true_state(world: SimulatedWorld) -> tuple[Condition, ...]:
+    return tuple(world.true_state)
+
+
+def _holds_in_cell(world: SimulatedWorld, unifier: Unifier, goal: Condition) -> bool:
+    return satisfy(world.true_state, goal, unifier, {}) is not None

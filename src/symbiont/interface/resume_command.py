@@ -229,13 +229,23 @@ def _resume(
         try:
             with progress:
                 summary = resume_job(
-                    journal, setup, sync=args.sync, interrupts=interrupts, watch=watch
+                    journal, setup, sync=args.sync, interrupts=interrupts, watch=watch,
+                    warn=_warn,
                 )
         finally:
             state = save_learning(state, resources)
+        if summary.checkpoint:
+            console.print(
+                f"replayed the last {summary.replayed} of {len(journal.events)} lines, from"
+                f" checkpoint {summary.checkpoint}", soft_wrap=True,
+            )  # fmt: skip
         for m in crossings:
             console.print(_crossing_line(m, journal), soft_wrap=True)
         return finish_run(args, console, summary, learner, state, explorer, truth)
+
+
+def _warn(line: str) -> None:
+    print(line, file=sys.stderr)
 
 
 def _crossing_line(m: RunResumed, journal: JournalContents) -> str:
@@ -293,6 +303,7 @@ def run_runs(args: argparse.Namespace) -> int:
 
     from symbiont.bus.errors import EventLogError
     from symbiont.bus.log import read_journal
+    from symbiont.bus.messages import Checkpoint
     from symbiont.execution.resume import journal_state
     from symbiont.exitcodes import ExitCode
 
@@ -318,7 +329,8 @@ def run_runs(args: argparse.Namespace) -> int:
         if journal.torn:
             state += " (torn last line)"
         end = f"{events[-1].time_s:.1f}" if events else ""
-        table.add_row(log.stem, job, state, str(len(events)), end)
+        messages = sum(not isinstance(m, Checkpoint) for m in events)  # a line of its own
+        table.add_row(log.stem, job, state, str(messages), end)
     console = Console(highlight=False, width=200)
     if not logs:
         console.print(f"no runs in {folder}")

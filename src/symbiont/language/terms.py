@@ -56,6 +56,10 @@ class Variable:
     def __hash__(self) -> int:  # variables are dictionary keys on every binding lookup
         return self._hash
 
+    def __reduce__(self) -> tuple[object, tuple[object, ...]]:
+        # pickled without its hash: a string's hash is another in another process
+        return Variable, (self.name, self.type, self.scope, self.spelling)
+
     @property
     def prefix(self) -> str:
         return "*" if self.type is None else "#"
@@ -93,6 +97,10 @@ class Condition:
             h = hash((self.name, self.args)) or 1
             object.__setattr__(self, "_hash", h)
         return h
+
+    def __reduce__(self) -> tuple[type[Condition], tuple[str, tuple[Param, ...]]]:
+        # pickled without its hash: a string's hash is another in another process
+        return Condition, (self.name, self.args)
 
     def __eq__(self, other: object) -> bool:
         if self is other:

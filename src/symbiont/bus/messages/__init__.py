@@ -143,6 +143,7 @@ from symbiont.bus.messages.planning import (
     TaskTreeData,
 )
 from symbiont.bus.messages.run import (
+    Checkpoint,
     JobFileData,
     OptionData,
     ProcessData,
@@ -169,6 +170,7 @@ __all__ = [
     "RunStarted",
     "RunInterrupted",
     "RunResumed",
+    "Checkpoint",
     "RESUME_DECISIONS",
     "AllocationApproved",
     "AllocationOverridden",

@@ -60,7 +60,7 @@ from symbiont.bus.messages.planning import (
     PlanRequested,
     ReplanRequested,
 )
-from symbiont.bus.messages.run import RunInterrupted, RunResumed, RunStarted
+from symbiont.bus.messages.run import Checkpoint, RunInterrupted, RunResumed, RunStarted
 
 _ALL: tuple[type[Message], ...] = (
     RunStarted,
@@ -100,6 +100,7 @@ _ALL: tuple[type[Message], ...] = (
     ModuleStatus,
     RunInterrupted,
     RunResumed,
+    Checkpoint,
 )
 
 MESSAGE_TYPES: dict[str, type[Message]] = {cls.__name__: cls for cls in _ALL}

@@ -90,3 +90,20 @@ class RunResumed(Message, frozen=True, kw_only=True):
     subtask_id: int = 0
     finding: str = ""
     forced: bool = False
+
+
+class Checkpoint(Message, frozen=True, kw_only=True):
+    """The run -> the journal: the whole run's state at a safe point, saved beside it.
+
+    Written beside the bus (not sent on it), like ``RunInterrupted``, once the state after
+    the journal's first ``lines`` lines is durable in ``file`` (a name in the journal's
+    folder) with SHA-256 ``sha256``; ``messages``: the messages the run had sent by then.
+    ``symbiont resume`` starts from the latest checkpoint whose file matches and replays only
+    the journal after it (``symbiont.execution.checkpoint``); without one, the whole run.
+    """
+
+    file: str
+    sha256: str
+    lines: int
+    messages: int
+    version: str = ""

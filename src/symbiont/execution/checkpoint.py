@@ -1,0 +1,305 @@
+"""Checkpoints: a run's whole state at a safe point, so that a resume replays only the
+journal after it (issue 12; Sections 3.2.3, 4; ``docs/decisions.md``).
+
+``Checkpointer`` is called by the drive loop at each safe point (the bus drained, between
+two timed events, never inside a handler). Once enough of the journal has passed since the
+last checkpoint -- ``MIN_LINES`` lines, or one line per ``BYTES_PER_LINE`` bytes of the last
+checkpoint, so that the bytes written for checkpoints stay about linear in the run -- it
+makes the journal durable, pickles the run (every module, the bus's queue and subscribers,
+the scheduler's timed events, the simulated cell's true world and every random generator's
+state) to ``<journal stem>.<lines>.checkpoint`` beside the journal (a temporary file,
+``fsync``, ``rename``), journals a ``Checkpoint`` record naming it with its SHA-256, and
+removes the checkpoint before it. What belongs to the process and not to the run -- the
+journal's writer, the human interface's approver and decider, the progress display, the
+clock, the job files read -- is pickled by name (``persistent_id``) and given again by the
+resume (``load``).
+
+``load`` takes the latest ``Checkpoint`` record of a journal and returns its run, or says
+why it cannot in one line (``FILE: warning: ...``): the file is missing, unreadable, not
+the user's own, its SHA-256 is not the record's, or it was written by another Symbiont.
+"""
+
+from __future__ import annotations
+
+import copyreg
+import functools
+import hashlib
+import io
+import os
+import pickle
+import types
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import symbiont
+from symbiont.bus.bus import InProcessBus
+from symbiont.bus.log import EventLog, JournalContents
+from symbiont.bus.messages import EXECUTIVE, Checkpoint, Message
+from symbiont.execution.scenario import ScriptedHuman
+from symbiont.execution.wiring import Wiring
+
+MIN_LINES = 100
+"""At least this many journal lines between two checkpoints."""
+BYTES_PER_LINE = 16_384
+"""And at least one journal line for each this many bytes of the last checkpoint."""
+KEEP_ENV = "SYMBIONT_KEEP_CHECKPOINTS"
+"""A test hook: ``1`` keeps every checkpoint file, not only the latest."""
+EVERY_ENV = "SYMBIONT_CHECKPOINT_LINES"
+"""A test hook: a checkpoint at the first safe point ``n`` lines after the last, whatever
+its size (``n`` >= 1)."""
+SUFFIX = ".checkpoint"
+_FORMAT = 1
+
+
+@dataclass(frozen=True, slots=True)
+class Loaded:
+    """A run loaded from a checkpoint, and where in the journal it stands."""
+
+    wiring: Wiring
+    index: int
+    """The index of the ``Checkpoint`` record in the journal's events."""
+    record: Checkpoint
+    extra: Mapping[str, Any]
+
+
+def checkpoint_name(journal: Path, lines: int) -> str:
+    """``<journal stem>.<lines>.checkpoint``."""
+    return f"{journal.stem}.{lines}{SUFFIX}"
+
+
+def checkpoints_of(journal: Path) -> list[Path]:
+    """The checkpoint files of a journal in its folder."""
+    stem = journal.stem + "."
+    out = []
+    for p in journal.parent.glob(f"*{SUFFIX}"):
+        middle = p.name[len(stem) : -len(SUFFIX)] if p.name.startswith(stem) else ""
+        if middle.isdigit():
+            out.append(p)
+    return out
+
+
+@functools.cache
+def code_version() -> str:
+    """The Symbiont version and a digest of its source: a checkpoint is only loaded by the
+    code that wrote it (pickled state is the modules' attributes, which any change moves)."""
+    root = Path(symbiont.__file__).parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.py")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    return f"{symbiont.__version__}+{h.hexdigest()[:16]}"
+
+
+def checkpointable(w: Wiring) -> bool:
+    """Whether this run can be checkpointed: on the in-process bus, in virtual time, with
+    nothing outside the process taking part (no person, no module elsewhere)."""
+    return (
+        isinstance(w.bus, InProcessBus)
+        and bool(getattr(w.clock, "virtual", False))
+        and w.sync is None
+        and w.scheduler.inbox is None
+        and w.human is not None
+    )
+
+
+def outside(
+    w: Wiring,
+    journal: object,
+    watch: object | None,
+    decider: object | None,
+    more: Mapping[str, object] = {},  # noqa: B006 -- read only
+) -> dict[str, object]:
+    """What belongs to the process, by the name it is pickled as: the journal's writer, the
+    watcher, the approver, the decider given (``None``: the scenario's, which is the run's),
+    the clock, and the inputs read from the job's files."""
+    out: dict[str, object] = {"journal": journal, "clock": w.clock, "job": w.job}
+    out["resources"] = w.resources
+    for i, r in enumerate(w.resources):
+        out[f"resource {i}"] = r
+    if w.monitoring is not None:
+        out["monitoring"] = w.monitoring
+        out["model"] = w.monitoring.model
+    if watch is not None:
+        out["watch"] = watch
+    if w.human is not None:
+        out["approver"] = w.human.approver
+        if decider is not None and not isinstance(decider, ScriptedHuman):
+            out["decider"] = decider
+    out.update(more)
+    return out
+
+
+def _mappingproxy(m: types.MappingProxyType[Any, Any]) -> tuple[Any, ...]:
+    return types.MappingProxyType, (dict(m),)
+
+
+class _Pickler(pickle.Pickler):
+    dispatch_table = copyreg.dispatch_table.copy()
+    dispatch_table[types.MappingProxyType] = _mappingproxy
+
+    def __init__(self, file: io.BytesIO, names: dict[int, str]) -> None:
+        super().__init__(file, protocol=5)
+        self._names = names
+
+    def persistent_id(self, obj: object) -> str | None:
+        return self._names.get(id(obj))
+
+
+class _Unpickler(pickle.Unpickler):
+    def __init__(self, file: io.BytesIO, objects: Mapping[str, object]) -> None:
+        super().__init__(file)
+        self._objects = objects
+
+    def persistent_load(self, pid: Any) -> object:
+        if pid not in self._objects:
+            raise pickle.UnpicklingError(f"it needs {pid!r}, which this resume does not have")
+        return self._objects[pid]
+
+
+def dumps(w: Wiring, names: Mapping[str, object], extra: Mapping[str, Any]) -> bytes:
+    """The run ``w`` pickled, the objects of ``names`` by their names."""
+    f = io.BytesIO()
+    by_id = {id(o): name for name, o in names.items()}
+    _Pickler(f, by_id).dump((_FORMAT, w.clock.now(), dict(extra), w))
+    return f.getvalue()
+
+
+class Checkpointer:
+    """Called at each safe point of a run that writes ``log``: takes a checkpoint when due."""
+
+    def __init__(
+        self,
+        w: Wiring,
+        log: EventLog,
+        names: Callable[[], Mapping[str, object]],
+        extra: Callable[[], Mapping[str, Any]] = dict,
+    ) -> None:
+        self.w, self.log, self.names, self.extra = w, log, names, extra
+        self.since = log.lines
+        every = os.environ.get(EVERY_ENV, "").strip()
+        self.every = int(every) if every.isdigit() and int(every) > 0 else 0
+        self.interval = self.every or MIN_LINES
+        self.keep = os.environ.get(KEEP_ENV, "") == "1"
+        self.taken = 0
+
+    def __call__(self) -> None:
+        w, log = self.w, self.log
+        if log.lines - self.since < self.interval or w.executive.finished:
+            return
+        if w.recorder.end is not None or w.scheduler.stopped or _pending(w):
+            return
+        self.take()
+
+    def take(self) -> None:
+        w, log = self.w, self.log
+        log.sync()  # the state saved is never ahead of the durable journal
+        lines = log.lines
+        name = checkpoint_name(log.path, lines)
+        data = dumps(w, self.names(), {**self.extra(), "lines": lines})
+        self.since = lines
+        self.interval = self.every or max(MIN_LINES, len(data) // BYTES_PER_LINE)
+        durable = log.sync_policy.mode != "none"
+        if not _write(log.path.parent / name, data, durable):
+            return  # no room: the run goes on, a resume replays more
+        log.write(
+            Checkpoint(
+                time_s=w.clock.now(), sender=EXECUTIVE, file=name,
+                sha256=hashlib.sha256(data).hexdigest(), lines=lines,
+                messages=w.recorder.count, version=code_version(),
+            )
+        )  # fmt: skip
+        log.sync()
+        self.since = log.lines
+        self.taken += 1
+        if not self.keep:
+            for p in checkpoints_of(log.path):
+                if p.name != name:
+                    p.unlink(missing_ok=True)
+
+
+def _pending(w: Wiring) -> bool:
+    bus = w.bus
+    return isinstance(bus, InProcessBus) and bus.pending > 0
+
+
+def _write(path: Path, data: bytes, durable: bool) -> bool:
+    """Write ``data`` to ``path`` whole or not at all; whether it was written."""
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view) :]
+            if durable:
+                os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+        if durable:
+            folder = os.open(path.parent, os.O_RDONLY)
+            try:
+                os.fsync(folder)
+            finally:
+                os.close(folder)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        return False
+    return True
+
+
+def latest(events: Iterable[Message]) -> tuple[int, Checkpoint] | None:
+    """The index and record of the journal's last ``Checkpoint``."""
+    found = None
+    for i, m in enumerate(events):
+        if isinstance(m, Checkpoint):
+            found = (i, m)
+    return found
+
+
+def load(
+    journal: JournalContents, objects: Mapping[str, object]
+) -> tuple[Loaded | None, str]:
+    """The run at the journal's latest checkpoint, or ``None`` and why not (a one-line
+    warning naming the file; empty when the journal has no checkpoint)."""
+    found = latest(journal.events)
+    if found is None:
+        return None, ""
+    index, record = found
+    path = journal.path.parent / record.file
+    problem = _problem(path, record)
+    if problem:
+        return None, f"{path}: warning: {problem}; replaying the whole journal"
+    try:
+        data = path.read_bytes()
+        if hashlib.sha256(data).hexdigest() != record.sha256:
+            return None, f"{path}: warning: its SHA-256 is not the journal's record of it" \
+                "; replaying the whole journal"
+        form, now, extra, w = _Unpickler(io.BytesIO(data), objects).load()
+    except Exception as e:  # noqa: BLE001 -- any failure to load: the slow way, correct
+        return None, f"{path}: warning: cannot load it ({type(e).__name__}: {e})" \
+            "; replaying the whole journal"
+    if form != _FORMAT or not isinstance(w, Wiring) or extra.get("lines") != record.lines:
+        return None, f"{path}: warning: not a checkpoint of this journal; replaying it whole"
+    clock = objects.get("clock")
+    if clock is not None:
+        clock.advance_to(now)  # type: ignore[attr-defined]
+    return Loaded(w, index, record, extra), ""
+
+
+def _problem(path: Path, record: Checkpoint) -> str:
+    if record.version != code_version():
+        return f"written by Symbiont {record.version}, this is {code_version()}"
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return "the checkpoint the journal names is missing"
+    except OSError as e:
+        return f"cannot read it ({e.strerror})"
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        return "it is not the user's own file"
+    if st.st_mode & 0o022:
+        return "others may write to it"
+    return ""
