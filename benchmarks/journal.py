@@ -13,8 +13,11 @@ Not a test. It measures, with ``time.perf_counter`` (medians of ``--repeats``):
    commit at each Dispatch), and read back whole -- the measured reason for the choice in
    ``docs/decisions.md``;
 3. ``symbiont resume`` of a Cranfield-N run (``cranfield_n.py``'s generator, with the
-   Cranfield resources and sensors) killed 3 messages before its end, for each N: the
-   replay of the whole journal and the end of the run (target: under 1 s at N=500).
+   Cranfield resources and sensors) killed 3 messages before its end, for each N, beside
+   the checkpoint file such a kill leaves: loading it, replaying the journal after it and
+   the end of the run (target: under 1 s at N=500); with ``--full-replay`` also without the
+   checkpoint (the whole journal replayed). The uninterrupted run's checkpoints are counted
+   (how many, their bytes in all, the largest).
 
 It prints a table and writes ``benchmarks/results/journal.json`` with the machine.
 """
@@ -26,6 +29,7 @@ import contextlib
 import io
 import itertools
 import os
+import shutil
 import sqlite3
 import sys
 import tempfile
@@ -38,7 +42,8 @@ from rich.console import Console
 from rich.table import Table
 
 from symbiont.bus.log import read_events, read_journal
-from symbiont.bus.messages import Dispatch, from_json
+from symbiont.bus.messages import Checkpoint, Dispatch, from_json
+from symbiont.execution.checkpoint import KEEP_ENV
 from symbiont.interface.cli import main as symbiont
 
 from _common import machine, stats, write_results
@@ -145,29 +150,54 @@ def job_of(n: int, tmp: Path) -> Path:
     return folder
 
 
-def resume_times(tmp: Path, sizes: list[int], repeats: int) -> dict[str, Any]:
+def resume_times(tmp: Path, sizes: list[int], repeats: int, full: bool) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for n in sizes:
         job = job_of(n, tmp)
+        os.environ[KEEP_ENV] = "1"  # to count them; a run keeps only its latest
         t = time.perf_counter()
-        assert quiet(run_argv(job, tmp / f"whole{n}", "dispatch")) == 0, n
+        try:
+            assert quiet(run_argv(job, tmp / f"whole{n}", "dispatch")) == 0, n
+        finally:
+            del os.environ[KEEP_ENV]
         whole = time.perf_counter() - t
         (log,) = (tmp / f"whole{n}").glob("*.jsonl")
         lines = log.read_bytes().splitlines(keepends=True)
+        events = read_events(log)
+        records = [(i, m) for i, m in enumerate(events) if isinstance(m, Checkpoint)]
+        sizes_b = [(log.parent / m.file).stat().st_size for _, m in records]
+        kept = [(i, m) for i, m in records if i < len(lines) - 3]
+        name = kept[-1][1].file if kept else ""
 
-        def resume(lines: list[bytes] = lines, log: Path = log, n: int = n) -> None:
+        def resume(
+            lines: list[bytes] = lines,
+            log: Path = log,
+            n: int = n,
+            name: str = name,
+            with_file: bool = True,
+        ) -> None:
             folder = tmp / f"cut{n}-{next(_SERIAL)}"
             folder.mkdir()
             cut = folder / log.name
             cut.write_bytes(b"".join(lines[:-3]))
+            if with_file and name:
+                shutil.copyfile(log.parent / name, folder / name)
             assert quiet(["resume", str(cut)]) == 0
             assert len(read_events(cut)) >= len(lines) - 1
 
         out[str(n)] = {
             "messages": len(lines),
             "run_s": whole,
+            "checkpoints": len(records),
+            "checkpoint_bytes": sum(sizes_b),
+            "largest_checkpoint_bytes": max(sizes_b, default=0),
+            "replayed_lines": len(lines) - 3 - (kept[-1][0] + 1 if kept else 0),
             "resume": stats(timed(resume, repeats)),
         }
+        if full:
+            out[str(n)]["full_replay"] = stats(
+                timed(lambda r=resume: r(with_file=False), repeats)  # type: ignore[misc]
+            )
     return out
 
 
@@ -178,6 +208,7 @@ def main() -> int:
         "--resume-repeats", type=int, default=1, help="resumes of each N (N=500: minutes each)"
     )
     ap.add_argument("--sizes", type=int, nargs="+", default=[17, 100, 500])
+    ap.add_argument("--full-replay", action="store_true", help="also resume without the checkpoint")
     ap.add_argument("--output", type=Path, default=HERE / "results" / "journal.json")
     args = ap.parse_args()
     console = Console(highlight=False)
@@ -186,7 +217,7 @@ def main() -> int:
         tmp = Path(name)
         policies = sync_policies(tmp / "sync", args.repeats)
         formats = jsonl_vs_sqlite(tmp / "formats", args.repeats)
-        resumes = resume_times(tmp / "resume", args.sizes, args.resume_repeats)
+        resumes = resume_times(tmp / "resume", args.sizes, args.resume_repeats, args.full_replay)
     none = policies["none"]["median_ms"]
     t = Table(title="Cranfield run, virtual time, by --sync", title_justify="left")
     for col in ("--sync", "median s", "x none"):
@@ -203,14 +234,23 @@ def main() -> int:
         f" read {f['sqlite_read']['median_ms']:.1f} ms, {f['sqlite_bytes']} bytes"
     )
     r = Table(title="symbiont resume, killed 3 messages before the end", title_justify="left")
-    for col in ("N parts", "messages", "run s", "resume median s"):
+    for col in (
+        "N parts", "messages", "run s", "checkpoints", "MB in all", "largest MB",
+        "lines replayed", "resume median s", "whole replay s",
+    ):  # fmt: skip
         r.add_column(col, justify="right")
     for n, row in resumes.items():
+        full = row.get("full_replay")
         r.add_row(
             n,
             str(row["messages"]),
             f"{row['run_s']:.2f}",
+            str(row["checkpoints"]),
+            f"{row['checkpoint_bytes'] / 1e6:.1f}",
+            f"{row['largest_checkpoint_bytes'] / 1e6:.2f}",
+            str(row["replayed_lines"]),
             f"{row['resume']['median_ms'] / 1000:.2f}",
+            f"{full['median_ms'] / 1000:.2f}" if full else "",
         )
     console.print(r)
     console.print(f"load average at the start {load[0]:.1f}, at the end {os.getloadavg()[0]:.1f}")

@@ -348,7 +348,12 @@ EXAMPLES: tuple[Message, ...] = (
         time_s=130.0, sender=EXECUTIVE, job="cranfield", lines=212, subtask_id=12, finding="done"
     ),
     Checkpoint(
-        time_s=120.0, sender=EXECUTIVE, file="x.200.checkpoint", sha256="ab" * 32, lines=200,
-        messages=200, version="0.1.0",
+        time_s=120.0,
+        sender=EXECUTIVE,
+        file="x.200.checkpoint",
+        sha256="ab" * 32,
+        lines=200,
+        messages=200,
+        version="0.1.0",
     ),
 )

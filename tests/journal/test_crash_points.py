@@ -37,11 +37,19 @@ def dropped(tmp_path_factory: pytest.TempPathFactory) -> Finished:
     return run_whole(tmp_path_factory.mktemp("whole-drop"), DROP_LEVER)
 
 
-def _resume_each(whole: Finished, points: list[int], tmp: Path) -> list[str]:
+def _resume_each(
+    whole: Finished, points: list[int], tmp: Path, capsys: pytest.CaptureFixture[str]
+) -> list[str]:
+    """Resume each kill; those after the run's first checkpoint resume from one."""
     findings = []
+    first = next(n for n, _ in whole.checkpoints) + 1
     for k in points:
         log = killed_at(whole, k, tmp / f"k{k}")
+        capsys.readouterr()
         assert main(["resume", str(log)]) == 0, k
+        out = capsys.readouterr()
+        assert "warning" not in out.err, (k, out.err)
+        assert ("from checkpoint" in out.out) == (k >= first), (k, out.out)
         check_resumed(log, whole)
         findings += [m.finding for m in read_events(log) if isinstance(m, RunResumed)]
     return findings
@@ -52,7 +60,7 @@ def test_killed_at_50_points_fault_free_resumes_to_the_same_end(
 ) -> None:
     points = spread(len(fault_free.lines), 50)
     assert len(points) == 50
-    findings = _resume_each(fault_free, points, tmp_path)
+    findings = _resume_each(fault_free, points, tmp_path, capsys)
     # the Monitor judged subtasks in flight both ways: seen done, and asked about
     assert {"done", ""} <= set(findings)
 
@@ -62,7 +70,7 @@ def test_killed_at_50_points_with_the_dropped_lever_resumes_to_the_same_end(
 ) -> None:
     points = spread(len(dropped.lines), 50)
     assert len(points) == 50
-    _resume_each(dropped, points, tmp_path)
+    _resume_each(dropped, points, tmp_path, capsys)
 
 
 def test_a_real_sigkill_leaves_the_prefix_and_resumes(fault_free: Finished, tmp_path: Path) -> None:
@@ -102,4 +110,4 @@ def test_a_cut_among_the_last_lines_of_a_completed_run_resumes(
     reply, the closing record): the resume ends the job once (benchmarks/journal.py cuts
     3 lines before the end)."""
     n = len(fault_free.lines)
-    _resume_each(fault_free, list(range(n - 6, n)), tmp_path)
+    _resume_each(fault_free, list(range(n - 6, n)), tmp_path, capsys)

@@ -259,9 +259,7 @@ def latest(events: Iterable[Message]) -> tuple[int, Checkpoint] | None:
     return found
 
 
-def load(
-    journal: JournalContents, objects: Mapping[str, object]
-) -> tuple[Loaded | None, str]:
+def load(journal: JournalContents, objects: Mapping[str, object]) -> tuple[Loaded | None, str]:
     """The run at the journal's latest checkpoint, or ``None`` and why not (a one-line
     warning naming the file; empty when the journal has no checkpoint)."""
     found = latest(journal.events)
@@ -275,12 +273,18 @@ def load(
     try:
         data = path.read_bytes()
         if hashlib.sha256(data).hexdigest() != record.sha256:
-            return None, f"{path}: warning: its SHA-256 is not the journal's record of it" \
-                "; replaying the whole journal"
+            return (
+                None,
+                f"{path}: warning: its SHA-256 is not the journal's record of it"
+                "; replaying the whole journal",
+            )
         form, now, extra, w = _Unpickler(io.BytesIO(data), objects).load()
     except Exception as e:  # noqa: BLE001 -- any failure to load: the slow way, correct
-        return None, f"{path}: warning: cannot load it ({type(e).__name__}: {e})" \
-            "; replaying the whole journal"
+        return (
+            None,
+            f"{path}: warning: cannot load it ({type(e).__name__}: {e})"
+            "; replaying the whole journal",
+        )
     if form != _FORMAT or not isinstance(w, Wiring) or extra.get("lines") != record.lines:
         return None, f"{path}: warning: not a checkpoint of this journal; replaying it whole"
     clock = objects.get("clock")

@@ -229,7 +229,11 @@ def _resume(
         try:
             with progress:
                 summary = resume_job(
-                    journal, setup, sync=args.sync, interrupts=interrupts, watch=watch,
+                    journal,
+                    setup,
+                    sync=args.sync,
+                    interrupts=interrupts,
+                    watch=watch,
                     warn=_warn,
                 )
         finally:
