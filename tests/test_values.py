@@ -160,6 +160,12 @@ def test_what_dataclass_refuses_value_refuses() -> None:
             a: int = 0
             b: int
 
+    with pytest.raises(TypeError, match="derives from object alone"):
+
+        @values.frozen
+        class Derived(Exception):
+            a: int
+
     with pytest.raises(ValueError, match="mutable default"):
 
         @values.frozen

@@ -7,10 +7,12 @@
 pickling and copying; a method the class defines itself is kept, as ``dataclass`` keeps it.
 ``dataclasses.fields``, ``replace``, ``asdict`` and ``is_dataclass`` work on it: its
 ``__dataclass_fields__`` are made, importing ``dataclasses``, the first time they are asked
-for. What differs: one ``exec`` per class where ``dataclass`` compiles each method apart and
-builds the class twice, which made the 27 classes every ``symbiont plan`` creates (``language/``,
-``planning/``, ``job.py``) half of its import time; no ``__doc__`` made from the signature; no
-guard in ``__repr__`` against a value that contains itself (a frozen value cannot).
+for. What differs: ``__init__``, ``__eq__`` and ``__hash__`` are compiled together, the other
+methods are closures over the fields, where ``dataclass`` compiles each method apart and
+builds the class twice, which made the 27 classes every ``symbiont plan`` creates
+(``language/``, ``planning/``, ``job.py``) half of its import time; no ``__doc__`` made from
+the signature; no guard in ``__repr__`` against a value that contains itself (a frozen value
+cannot); a class derives from ``object`` alone.
 ``tests/test_values.py`` checks each against ``dataclass``. The other packages use
 ``dataclasses``.
 """
@@ -130,11 +132,9 @@ def _fields_of(cls: type) -> list[Field]:
     return out
 
 
-def _source(cls: type, fields: list[Field], eq: bool) -> tuple[str, list[str]]:
-    """The methods' source, and the names of the methods made (those the class lacks)."""
-    own = cls.__dict__
-    made: list[str] = []
-    lines: list[str] = []
+def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> str:
+    """The compiled methods' source: ``__init__``, ``__eq__`` and ``__hash__`` as
+    ``dataclass`` writes them, which every plan calls most (the others are closures)."""
     params, body = ["self"], []
     for f in fields:
         value = f"_dflt_{f.name}"
@@ -150,51 +150,61 @@ def _source(cls: type, fields: list[Field], eq: bool) -> tuple[str, list[str]]:
         elif f.default is MISSING:
             continue  # set by __post_init__, as dataclass leaves it
         body.append(f"  _set(self, {f.name!r}, {value})")
-    if "__post_init__" in own:
+    if post_init:
         body.append("  self.__post_init__()")
-    if "__init__" not in own:
-        made.append("__init__")
-        lines += [f"def __init__({', '.join(params)}):", *(body or ["  pass"])]
-    if "__repr__" not in own:
-        made.append("__repr__")
-        shown = ", ".join(f"{f.name}={{self.{f.name}!r}}" for f in fields if f.repr)
-        lines += ["def __repr__(self):", f'  return f"{{self.__class__.__qualname__}}({shown})"']
+    lines = [f"def __init__({', '.join(params)}):", *(body or ["  pass"])]
     compared = [f.name for f in fields if f.compare]
     mine = "".join(f"self.{n}," for n in compared)
-    theirs = "".join(f"other.{n}," for n in compared)
-    if eq and "__eq__" not in own:
-        made.append("__eq__")
+    if eq:
+        theirs = "".join(f"other.{n}," for n in compared)
         lines += [
             "def __eq__(self, other):",
             "  if other.__class__ is self.__class__:",
             f"    return ({mine}) == ({theirs})",
             "  return NotImplemented",
         ]
-    explicit_hash = own.get("__hash__", MISSING) is not MISSING and not (
-        own.get("__hash__") is None and "__eq__" in own
-    )
-    if eq and not explicit_hash:
-        made.append("__hash__")
+    if hash_:
         lines += ["def __hash__(self):", f"  return hash(({mine}))"]
+    return "\n".join(lines) + "\n"
+
+
+def _methods(cls: type, fields: list[Field]) -> dict[str, Callable[..., Any]]:
+    """The other methods ``dataclass`` would add to ``cls`` (the made class): closures over
+    its fields, not compiled, for what compiling costs at start-up."""
+    own = cls.__dict__
+    names = tuple(f.name for f in fields)
+    name_set = frozenset(names)
+    out: dict[str, Callable[..., Any]] = {}
+    if "__repr__" not in own:
+        shown = tuple(f.name for f in fields if f.repr)
+
+        def __repr__(self: object) -> str:
+            inner = ", ".join(f"{n}={getattr(self, n)!r}" for n in shown)
+            return f"{self.__class__.__qualname__}({inner})"
+
+        out["__repr__"] = __repr__
     if "__setattr__" in own or "__delattr__" in own:
         raise TypeError(f"cannot overwrite attribute __setattr__ in class {cls.__name__}")
-    made += ["__setattr__", "__delattr__", "__getstate__", "__setstate__"]
-    lines += [
-        "def __setattr__(self, name, value):",
-        "  if type(self) is cls or name in _NAMES:",
-        "    raise _frozen_error(name)",
-        "  super(cls, self).__setattr__(name, value)",
-        "def __delattr__(self, name):",
-        "  if type(self) is cls or name in _NAMES:",
-        "    raise _frozen_error(name)",
-        "  super(cls, self).__delattr__(name)",
-        "def __getstate__(self):",
-        f"  return [{', '.join(f'self.{f.name}' for f in fields)}]",
-        "def __setstate__(self, state):",
-        "  for name, value in zip(_ORDER, state):",
-        "    _set(self, name, value)",
-    ]
-    return "\n".join(lines) + "\n", made
+
+    def __setattr__(self: Any, name: str, value: object) -> None:
+        if type(self) is cls or name in name_set:
+            raise _frozen_error(name)
+        object.__setattr__(self, name, value)  # super(cls, self): cls's base is object
+
+    def __delattr__(self: Any, name: str) -> None:
+        if type(self) is cls or name in name_set:
+            raise _frozen_error(name)
+        object.__delattr__(self, name)
+
+    def __getstate__(self: object) -> list[Any]:
+        return [getattr(self, n) for n in names]
+
+    def __setstate__(self: object, state: list[Any]) -> None:
+        for name, value in zip(names, state, strict=False):
+            object.__setattr__(self, name, value)
+
+    out |= {"__setattr__": __setattr__, "__delattr__": __delattr__}
+    return out | {"__getstate__": __getstate__, "__setstate__": __setstate__}
 
 
 def _frozen_error(name: str) -> Exception:
@@ -228,6 +238,8 @@ class _LazyDataclassFields:
 
 
 def _make(cls: type[T], eq: bool) -> type[T]:
+    if cls.__bases__ != (object,):  # a base's fields, or its own __setattr__: use dataclass
+        raise TypeError(f"{cls.__qualname__}: a @frozen class derives from object alone")
     fields = _fields_of(cls)
     names = tuple(f.name for f in fields)
     namespace = {k: v for k, v in cls.__dict__.items() if k not in names and k not in _NOT_COPIED}
@@ -240,24 +252,24 @@ def _make(cls: type[T], eq: bool) -> type[T]:
     metaclass: Any = type(cls)
     made_cls = metaclass(cls.__name__, cls.__bases__, namespace)
     made_cls.__qualname__ = cls.__qualname__
-    source, made = _source(cls, fields, eq)
-    scope: dict[str, Any] = {
-        "cls": made_cls,
-        "_set": object.__setattr__,
-        "_frozen_error": _frozen_error,
-        "_NAMES": frozenset(names),
-        "_ORDER": names,
-        "_FACTORY": _FACTORY,
+    methods = _methods(made_cls, fields)
+    own = cls.__dict__
+    explicit_hash = "__hash__" in own and not (own["__hash__"] is None and "__eq__" in own)
+    wanted = {
+        "__init__": "__init__" not in own,
+        "__eq__": eq and "__eq__" not in own,
+        "__hash__": eq and not explicit_hash,  # dataclass's table, for frozen=True
     }
+    scope: dict[str, Any] = {"_set": object.__setattr__, "_FACTORY": _FACTORY}
     for f in fields:
         scope[f"_dflt_{f.name}"] = f.default
         scope[f"_factory_{f.name}"] = f.default_factory
-    exec(source, scope)  # noqa: S102 -- the methods above, as dataclasses makes them
-    if "__init__" in made:  # what inspect.signature shows, as of dataclass's
-        annotations = {f.name: f.annotation for f in fields if f.init}
-        scope["__init__"].__annotations__ = {**annotations, "return": None}
-    for name in made:
-        method = scope[name]
+    source = _source(fields, "__post_init__" in own, wanted["__eq__"], wanted["__hash__"])
+    exec(source, scope)  # noqa: S102 -- the methods dataclass would compile
+    annotations = {f.name: f.annotation for f in fields if f.init}
+    scope["__init__"].__annotations__ = {**annotations, "return": None}  # inspect.signature's
+    methods |= {name: scope[name] for name, want in wanted.items() if want}
+    for name, method in methods.items():
         method.__qualname__ = f"{cls.__qualname__}.{name}"
         setattr(made_cls, name, method)
     return made_cls
