@@ -12,6 +12,7 @@ readings).
 
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -19,7 +20,17 @@ from test_external_robot import FIXES, JOB, MODEL, RESOURCES, SEED, beside, serv
 from test_same_run import DROP
 
 from symbiont.bus.log import read_events
-from symbiont.bus.messages import Discrepancy, HumanDecision, SensorReading
+from symbiont.bus.messages import (
+    CellState,
+    CellStateRequested,
+    Discrepancy,
+    Dispatch,
+    HumanDecision,
+    Message,
+    ModuleStatus,
+    SensorReading,
+    SubtaskCompleted,
+)
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
 from symbiont.execution.monitor import MonitorOptions
 from symbiont.execution.run import Monitoring, run_job
@@ -82,3 +93,57 @@ def test_served_robot_and_sensors_end_a_fault_free_run_as_the_in_process_run(
     assert s.log is not None
     assert not [m for m in read_events(s.log) if isinstance(m, Discrepancy)]
     assert all("job completed" in out for out in outs)
+
+
+def test_a_sensor_process_killed_mid_run_is_noticed_and_a_new_one_reads_the_cell_at_once(
+    tmp_path: Path,
+) -> None:
+    """Module gone -> dispatching stopped -> the human told -> back -> resumed; the new
+    suite asks the cell for its state when it joins, and pushes readings before anything else
+    is dispatched (it does not wait for a PlanRequested that will not come)."""
+    endpoint = free_endpoint()
+    external = ("robot", "sensors")
+    procs: dict[str, list[subprocess.Popen[str]]] = {"robot": [], "sensors": []}
+    dispatched = 0
+
+    def watch(m: Message) -> None:
+        nonlocal dispatched
+        if isinstance(m, Dispatch):
+            dispatched += 1
+            if dispatched == 5:  # the fifth subtask dispatched: kill the sensors now
+                procs["sensors"][0].kill()
+                procs["sensors"][0].wait(timeout=30)
+        if isinstance(m, ModuleStatus) and not m.present and m.module == "sensors":
+            procs["sensors"].append(serve("sensors", endpoint))  # and start a new one
+
+    with ZenohBus("cranfield", listen=[endpoint]) as bus:
+        for module in external:
+            procs[module].append(serve(module, endpoint))
+        monitoring = Monitoring(MODEL, FIXES, MonitorOptions())
+        try:
+            s, _ = beside(
+                bus, [], external, seed=SEED, runs=tmp_path, monitoring=monitoring, watch=watch
+            )
+        finally:
+            for p in (*procs["robot"], *procs["sensors"]):
+                if p.poll() is None:
+                    p.kill()
+                p.wait(timeout=30)
+                if p.stdout is not None:
+                    p.stdout.close()
+    assert s.completed, s.reason
+    assert len(procs["sensors"]) == 2
+    assert s.log is not None
+    events = read_events(s.log)
+    status = [(i, m) for i, m in enumerate(events) if isinstance(m, ModuleStatus)]
+    assert [(m.module, m.present) for _, m in status] == [("sensors", False), ("sensors", True)]
+    (lost, _), (back, _) = status
+    assert not any(isinstance(m, Dispatch) for m in events[lost:back])  # dispatching stopped
+    # the new suite asked the cell and pushed its readings before the run went on
+    after = events[back:]
+    asked = next(i for i, m in enumerate(after) if isinstance(m, CellStateRequested))
+    answered = next(i for i, m in enumerate(after) if isinstance(m, CellState))
+    pushed = next(i for i, m in enumerate(after) if isinstance(m, SensorReading))
+    going_on = next(i for i, m in enumerate(after) if isinstance(m, Dispatch | SubtaskCompleted))
+    assert asked < answered < pushed < going_on
+    assert not [m for m in events if isinstance(m, Discrepancy)]  # no false alarm

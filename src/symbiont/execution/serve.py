@@ -210,7 +210,8 @@ def serve_sensors(
         """Once the run is heard (its start, or that this suite is back), ask the cell."""
         if mirror.world is not None or not heard or not bus.responding(CellStateRequested):
             return
-        reply = bus.request(CellStateRequested(time_s=clock.now(), sender=name))
+        cid = f"{name}@{bus.id}#1"  # a restarted suite's question is a new one (not sensors#1)
+        reply = bus.request(CellStateRequested(time_s=clock.now(), sender=name, correlation_id=cid))
         if isinstance(reply, CellState):
             if reply.time_s > clock.now():
                 clock.advance_to(reply.time_s)

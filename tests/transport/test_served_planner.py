@@ -1,0 +1,51 @@
+"""The Job Planner and the DTA as processes: ``symbiont serve planner|allocator`` (issue 11).
+
+Their requests (``PlanRequested``; ``AllocationRequested``, ``AllocationOverridden``,
+``ReallocateRequested``) cross processes as request/reply messages matched by correlation
+id. With the same job, scenario and seed the run that asks a served planner and a served
+allocator ends as the in-process run: the same world, subtasks, times, faults and decisions
+(the drop-lever's plan fix is allocated by the served DTA). Real subprocesses on loopback.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring
+from test_same_run import DROP, outcome
+from test_served_cell import AGREE, serve
+
+from symbiont.bus.log import read_events
+from symbiont.bus.messages import AllocationProposed, PlanReady, RunStarted
+from symbiont.bus.zenoh import ZenohBus, free_endpoint
+from symbiont.execution.run import run_job
+from symbiont.execution.scenario import Scenario, read_scenario
+
+
+@pytest.mark.parametrize("scenario", ["fault-free", "drop-lever"])
+def test_the_run_with_a_served_planner_and_allocator_is_the_in_process_run(
+    scenario: str, tmp_path: Path
+) -> None:
+    chosen = read_scenario(DROP) if scenario == "drop-lever" else Scenario()
+    local = run_job(JOB, RESOURCES, seed=SEED, runs=tmp_path / "in", monitoring=monitoring(chosen))
+    endpoint = free_endpoint()
+    external = ("planner", "allocator")
+    with ZenohBus("cranfield", listen=[endpoint]) as bus:
+        started = [serve(m, endpoint) for m in external]
+        s, outs = beside(
+            bus, started, external, seed=SEED, runs=tmp_path / "out", monitoring=monitoring(chosen)
+        )
+    assert local.completed, local.reason
+    mine, theirs = outcome(s), outcome(local)
+    for key in (*AGREE, "times"):
+        assert mine[key] == theirs[key], key
+    assert all("job completed" in out for out in outs), outs
+    assert s.log is not None
+    events = read_events(s.log)
+    header = events[0]
+    assert isinstance(header, RunStarted)
+    assert not set(external) & set(header.processes[0].modules)
+    proposals = [m for m in events if isinstance(m, AllocationProposed)]
+    assert [type(m).__name__ for m in events if isinstance(m, PlanReady)] == ["PlanReady"]
+    assert len(proposals) == (2 if scenario == "drop-lever" else 1)  # the plan fix's too
