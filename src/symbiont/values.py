@@ -204,7 +204,11 @@ def _methods(cls: type, fields: list[Field]) -> dict[str, Callable[..., Any]]:
             object.__setattr__(self, name, value)
 
     out |= {"__setattr__": __setattr__, "__delattr__": __delattr__}
-    return out | {"__getstate__": __getstate__, "__setstate__": __setstate__}
+    state: dict[str, Callable[..., Any]] = {
+        "__getstate__": __getstate__,
+        "__setstate__": __setstate__,
+    }
+    return out | {k: v for k, v in state.items() if k not in own}  # as dataclass keeps its own
 
 
 def _frozen_error(name: str) -> Exception:
