@@ -14,7 +14,7 @@ import pytest
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.log import read_events
-from symbiont.bus.messages import RunStarted
+from symbiont.bus.messages import Checkpoint, RunStarted
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
 from symbiont.execution.monitor import MonitorOptions
 from symbiont.execution.run import Monitoring, RunSummary, run_job
@@ -73,7 +73,8 @@ def test_the_zenoh_run_in_one_process_is_the_in_process_run(scenario: str, tmp_p
     assert isinstance(header, RunStarted)
     assert header.transport == f"zenoh cell cranfield (listen {endpoint})"
     assert "robot" in header.processes[0].modules and header.processes[0].pid > 0
-    # message for message the same, but for the header and the recovery latency
+    # message for message the same, but for the header and the recovery latency; the
+    # in-process run's journal also holds its checkpoints (a Zenoh run is not checkpointed)
     strip = {"latency_s": 0.0}
     assert [
         msgspec.structs.replace(m, **{k: v for k, v in strip.items() if hasattr(m, k)})
@@ -81,4 +82,5 @@ def test_the_zenoh_run_in_one_process_is_the_in_process_run(scenario: str, tmp_p
     ] == [
         msgspec.structs.replace(m, **{k: v for k, v in strip.items() if hasattr(m, k)})
         for m in local_events[1:]
+        if not isinstance(m, Checkpoint)
     ]

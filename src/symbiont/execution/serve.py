@@ -33,15 +33,18 @@ from symbiont.allocation.resources import Resources
 from symbiont.bus.clock import VirtualClock
 from symbiont.bus.errors import BusError
 from symbiont.bus.messages import (
+    SIMULATED_CELL,
     CellState,
     CellStateRequested,
     Dispatch,
     JobAborted,
     JobCompleted,
     Message,
+    PlanReady,
     RunStarted,
 )
 from symbiont.bus.zenoh import ZenohBus
+from symbiont.errors import JobFileError
 from symbiont.execution.cell import Scheduler, SimulatedResource, SimulatedWorld
 from symbiont.execution.cell_module import (
     CellModule,
@@ -143,6 +146,8 @@ def serve_cell(
     seeds, sensor_rng, injector_rng = cell_draws(resources, seed)
     played: dict[str, SimulatedResource] = {}
     injector: list[FaultInjector] = []
+    suite: list[SimulatedSensors] = []
+    started: list[RunStarted] = []
 
     def missed(subtask_id: int) -> bool:
         return bool(injector) and injector[0].missed(subtask_id)
@@ -152,8 +157,9 @@ def serve_cell(
 
     def start(m: RunStarted) -> None:
         """The run has started, every module it waited for present: play the rest."""
-        if played or injector:
+        if started:
             return
+        started.append(m)
         run = {name for p in m.processes for name in p.modules}
         present = bus.present()
         for r in resources:
@@ -162,20 +168,32 @@ def serve_cell(
                     r, bus, scheduler, random.Random(seeds[r.name]), perform
                 )
         RemoteEffects(bus, world, plan.rows, lambda name: name not in played, missed)
-        if model is None:
-            return
-        suite = SimulatedSensors(model, lambda: tuple(world.true_state), sensor_rng)
-        injector.append(
-            FaultInjector(
-                scenario or Scenario(), bus, scheduler, world, suite, played, injector_rng,
-                actions=[r.name for r in job.problem.rules],
-            )
-        )  # fmt: skip
-        if "sensors" not in present or "sensors" in run:
-            pusher = SensorPusher(bus, scheduler, suite, "sensors", period_s)
+        if model is not None:
+            suite.append(SimulatedSensors(model, lambda: tuple(world.true_state), sensor_rng))
+            bus.subscribe(PlanReady, planned)
+        if model is not None and ("sensors" not in present or "sensors" in run):
+            pusher = SensorPusher(bus, scheduler, suite[0], "sensors", period_s)
             cell.listeners.append(pusher.push)
             pusher.tick()
         say(f"cell: playing {', '.join([*played, *(['sensors'] if cell.listeners else [])])}")
+
+    def planned(m: PlanReady) -> None:
+        """The first plan: the faults are placed in it (``FaultInjector.plan_ready``); a
+        fault at a step the plan does not have aborts the job, said in one line."""
+        if injector or ended:
+            return
+        faults = FaultInjector(
+            scenario or Scenario(), bus, scheduler, world, suite[0], played, injector_rng,
+            actions=[r.name for r in job.problem.rules],
+        )  # fmt: skip
+        injector.append(faults)
+        try:
+            faults.plan_ready(m)
+        except JobFileError as e:
+            say(f"symbiont: {e}")
+            bus.publish(
+                JobAborted(time_s=clock.now(), sender=SIMULATED_CELL, job=job.name, reason=str(e))
+            )
 
     bus.subscribe(RunStarted, start)
     return _serve(bus, ("cell",), scheduler, ended, say, idle_rounds)

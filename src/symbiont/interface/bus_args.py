@@ -55,8 +55,15 @@ def add_external_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def wait_for_modules(bus: Any, modules: tuple[str, ...], seconds: float, job: str) -> bool:
-    """Wait until ``modules`` have announced themselves on ``bus``; say what is awaited."""
+def wait_for_modules(
+    bus: Any,
+    modules: tuple[str, ...],
+    seconds: float,
+    job: str,
+    extra: dict[str, str] | None = None,
+) -> bool:
+    """Wait until ``modules`` have announced themselves on ``bus``; say what is awaited and
+    how to start each (``extra``: more of a module's command line, ``--scenario F``)."""
     import time
 
     missing = set(modules) - bus.present()
@@ -68,6 +75,7 @@ def wait_for_modules(bus: Any, modules: tuple[str, ...], seconds: float, job: st
         f" {bus.cell!r}; start {'it' if len(missing) == 1 else 'them'} with: "
         + "; ".join(
             f"symbiont serve {m} JOB --bus zenoh --cell {bus.cell} --connect {where}"
+            + (extra or {}).get(m, "")
             for m in sorted(missing)
         ),
         file=sys.stderr,

@@ -284,7 +284,8 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     bus = open_bus(args, job.name)
     if bus is None:
         return ExitCode.ENVIRONMENT
-    if external and not wait_for_modules(bus, external, args.wait, job.name):
+    extra = {"cell": f" --scenario {args.scenario}"} if args.scenario else {}
+    if external and not wait_for_modules(bus, external, args.wait, job.name, extra):
         bus.close()
         return ExitCode.ENVIRONMENT
     interrupts = Interrupts()
