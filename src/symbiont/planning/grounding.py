@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
 
 from symbiont.errors import SymbiontError
 from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef, Wildcard
@@ -51,6 +50,7 @@ from symbiont.planning.steps import (
 )
 from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.world import WorldModel, matches
+from symbiont.values import frozen
 
 OUTSIDE = "a plan with parameters outside the universe may exist: docs/decisions.md"
 """Said when a ground task over a universe that may not hold every plan has no plan."""
@@ -60,7 +60,7 @@ class GroundingError(SymbiontError):
     """The relevant part of the task is larger than the grounding limit."""
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class GroundAction:
     """A ground operator over the task's atom numbers."""
 
@@ -74,7 +74,7 @@ class GroundAction:
         return str(self.step.name)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class GroundTask:
     """A STRIPS task: numbered atoms, actions over them, the initial atoms and the goal.
 
@@ -98,7 +98,7 @@ class GroundTask:
         return {a: i for i, a in enumerate(self.atoms)}
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Universe:
     """The finite universe of ground terms of a job (``docs/decisions.md``)."""
 
@@ -176,7 +176,7 @@ def ground(
     return prune(task) if pruned else task
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class _Use:
     """A relevant use of an operator: the pattern one of its ADD conditions unifies with."""
 

@@ -15,14 +15,14 @@ from __future__ import annotations
 
 import heapq
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 
 from symbiont.planning.grounding import GroundAction, GroundTask
+from symbiont.values import frozen
 
 INF = float("inf")
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Estimate:
     """A heuristic value and, for h_FF, the preferred operators of the state."""
 

@@ -34,8 +34,9 @@ of any plan (leaving it out only leaves more facts true), so it is dropped, repe
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
 from typing import TYPE_CHECKING
+
+from symbiont.values import replace
 
 if TYPE_CHECKING:  # at run time only ``grounding`` imports this module
     from symbiont.planning.grounding import GroundAction, GroundTask

@@ -33,7 +33,6 @@ import heapq
 import itertools
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
 
 from symbiont.planning.grounding import (
     OUTSIDE,
@@ -53,6 +52,7 @@ from symbiont.planning.problem import (
 )
 from symbiont.planning.symmetry import Symmetry
 from symbiont.planning.symmetry import find as find_symmetry
+from symbiont.values import frozen
 
 State = frozenset[int]
 Heuristic = Callable[[RelaxedTask, State], Estimate]
@@ -94,16 +94,27 @@ def holds(goal: Goal, s: State) -> bool:
     return any(alternative <= s for alternative in goal)
 
 
-@dataclass(slots=True)
 class Budget:
-    """Expansions and seconds left, shared by every stage of one planning run."""
+    """Expansions and seconds left, shared by every stage of one planning run.
 
-    limits: Limits
-    start: float = field(default_factory=time.perf_counter)
-    expanded: int = 0
-    planner: str = ""
-    next_report: float = 1.0
-    """Seconds after ``start`` when ``Limits.progress`` is called next."""
+    ``next_report`` is the number of seconds after ``start`` when ``Limits.progress`` is called
+    next. (A plain class: the ``search`` planner's start-up imports no ``dataclasses``.)"""
+
+    __slots__ = ("limits", "start", "expanded", "planner", "next_report")
+
+    def __init__(
+        self,
+        limits: Limits,
+        start: float | None = None,
+        expanded: int = 0,
+        planner: str = "",
+        next_report: float = 1.0,
+    ) -> None:
+        self.limits = limits
+        self.start = time.perf_counter() if start is None else start
+        self.expanded = expanded
+        self.planner = planner
+        self.next_report = next_report
 
     def exceeded(self, f_bound: float | None = None) -> str:
         """Why the search must stop now, or ``""``; reports progress with ``f_bound``."""
@@ -119,7 +130,7 @@ class Budget:
         return ""
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Outcome:
     """A search's result: the path (action numbers) or why there is none."""
 

@@ -25,10 +25,10 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 from symbiont.language.terms import Condition, Param
 from symbiont.planning.grounding import GroundAction
+from symbiont.values import frozen
 
 State = frozenset[int]
 Goal = tuple[frozenset[int], ...]
@@ -40,7 +40,7 @@ _Key = tuple[str, tuple[Param, ...]]
 _Signature = tuple[frozenset[int], frozenset[int], frozenset[int], float]
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class _Class:
     """One class of interchangeable objects, arranged for renaming states."""
 
