@@ -17,7 +17,7 @@ from test_same_run import DROP, outcome
 from test_served_cell import AGREE, serve
 
 from symbiont.bus.log import read_events
-from symbiont.bus.messages import AllocationProposed, PlanReady, RunStarted
+from symbiont.bus.messages import AllocationProposed, HumanDecision, PlanReady, RunStarted
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
 from symbiont.execution.run import run_job
 from symbiont.execution.scenario import Scenario, read_scenario
@@ -49,3 +49,42 @@ def test_the_run_with_a_served_planner_and_allocator_is_the_in_process_run(
     proposals = [m for m in events if isinstance(m, AllocationProposed)]
     assert [type(m).__name__ for m in events if isinstance(m, PlanReady)] == ["PlanReady"]
     assert len(proposals) == (2 if scenario == "drop-lever" else 1)  # the plan fix's too
+
+
+@pytest.mark.parametrize(
+    "external",
+    [
+        ("planner", "allocator", "cell", "monitor"),
+        ("planner", "allocator", "cell", "robot", "sensors", "monitor"),
+    ],
+    ids=["four", "six"],
+)
+def test_with_every_module_served_the_run_is_the_executive_and_the_human(
+    external: tuple[str, ...], tmp_path: Path
+) -> None:
+    """Every module but the executive (which owns the clock) and the human interface in a
+    process of its own: the drop is found, the human asked, the plan fixed, as in-process."""
+    chosen = read_scenario(DROP)
+    local = run_job(JOB, RESOURCES, seed=SEED, runs=tmp_path / "in", monitoring=monitoring(chosen))
+    endpoint = free_endpoint()
+    with ZenohBus("cranfield", listen=[endpoint]) as bus:
+        started = [serve("cell", endpoint, "--scenario", str(DROP))]
+        started += [serve(m, endpoint) for m in external if m != "cell"]
+        s, outs = beside(
+            bus, started, external, seed=SEED, runs=tmp_path / "out", monitoring=monitoring(chosen)
+        )
+    assert s.completed, s.reason
+    mine, theirs = outcome(s), outcome(local)
+    for key in ("completed", "world_model", "true_world", "faults"):
+        assert mine[key] == theirs[key], key
+    assert [(b.subtask_id, b.resource) for b in s.bars] == [
+        (b.subtask_id, b.resource) for b in local.bars
+    ]
+    assert s.log is not None
+    events = read_events(s.log)
+    decisions = [m.decision for m in events if isinstance(m, HumanDecision)]
+    assert decisions == [i.decision for i in local.incidents] == ["replan"]
+    header = events[0]
+    assert isinstance(header, RunStarted)
+    assert set(header.processes[0].modules) == {"executive", "human"}
+    assert all("job completed" in out for out in outs), outs
