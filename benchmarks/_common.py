@@ -88,3 +88,17 @@ def write_results(path: Path, payload: dict[str, Any]) -> None:
     """Write ``payload`` as indented JSON with a trailing newline, creating the folder."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")
+
+
+def symbiont_command() -> list[str]:
+    """How a user runs Symbiont: the ``symbiont`` console script beside this Python (what
+    ``pip install`` makes), else on ``PATH``, else ``python -m symbiont`` (slower to start:
+    ``runpy`` and its imports)."""
+    import shutil
+    import sys
+
+    script = Path(sys.executable).with_name("symbiont")
+    if script.is_file():
+        return [str(script)]
+    found = shutil.which("symbiont")
+    return [found] if found else [sys.executable, "-m", "symbiont"]

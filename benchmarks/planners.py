@@ -12,7 +12,8 @@ Three sections, each planner run as its own process with a timeout, on the same 
 * ``examples``: every planner (``goalstack``, ``search``, ``optimal``, FD lama-first and
   A* + LM-cut on the export, ``pyperplan -s gbf -H hff``) on the example jobs.
 
-``symbiont`` runs as ``python -m symbiont plan JOB --planner NAME --format json``; FD as its
+``symbiont`` runs as a user runs it, the console script ``symbiont plan JOB --planner NAME
+--format json`` (``python -m symbiont`` where there is none: ``runpy`` adds to its start); FD as its
 driver script with ``--alias lama-first`` or ``--search "astar(lmcut())"``. Time is wall time of
 the whole process (start-up included), with the peak memory (max RSS) and the plan length.
 Tables are printed; ``benchmarks/results/planners.json`` gets every run and the machine.
@@ -43,7 +44,7 @@ from rich.console import Console
 from rich.table import Table
 
 import cranfield_n
-from _common import machine, write_results
+from _common import machine, symbiont_command, write_results
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -119,7 +120,7 @@ def plan_lines(path: Path) -> int | None:
 
 def run_ours(job: Path, planner: str, timeout: float, work: Path) -> Run:
     out = work / f"{planner}.json"
-    cmd = [sys.executable, "-m", "symbiont", "plan", str(job), "--planner", planner]
+    cmd = [*symbiont_command(), "plan", str(job), "--planner", planner]  # as a user runs it
     cmd += ["--format", "json", "--time-limit", str(timeout)]  # the JSON on standard output
     status, seconds, peak, last = run_process(cmd, timeout + 5, stdout=out)
     length = len(json.loads(out.read_text())["plan"]) if status == 0 and out.is_file() else None
