@@ -38,8 +38,9 @@ FIXES = read_plan_fixes(
 SEED = 3
 
 
-def serve(module: str, endpoint: str) -> subprocess.Popen[str]:
-    """``symbiont serve MODULE`` of the Cranfield job, connected to ``endpoint``."""
+def serve(module: str, endpoint: str, *extra: str) -> subprocess.Popen[str]:
+    """``symbiont serve MODULE`` of the Cranfield job, connected to ``endpoint`` (``extra``:
+    more of its command line)."""
     return subprocess.Popen(
         [
             sys.executable,
@@ -54,6 +55,7 @@ def serve(module: str, endpoint: str) -> subprocess.Popen[str]:
             "cranfield",
             "--seed",
             str(SEED),
+            *extra,
         ],  # fmt: skip
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

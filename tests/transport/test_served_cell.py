@@ -10,12 +10,10 @@ same decisions. Real subprocesses on loopback Zenoh.
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring
+from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring, serve
 from test_same_run import DROP, outcome
 
 from symbiont.bus.log import read_events
@@ -23,33 +21,6 @@ from symbiont.bus.messages import CellChanged, FaultInjected, RunStarted, Sensor
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
 from symbiont.execution.run import run_job
 from symbiont.execution.scenario import Scenario, read_scenario
-
-from conftest import EXAMPLES
-
-
-def serve(module: str, endpoint: str, *extra: str) -> subprocess.Popen[str]:
-    """``symbiont serve MODULE`` of the Cranfield job, connected to ``endpoint``."""
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "symbiont.interface.cli",
-            "serve",
-            module,
-            str(EXAMPLES / "cranfield"),
-            "--connect",
-            endpoint,
-            "--cell",
-            "cranfield",
-            "--seed",
-            str(SEED),
-            *extra,
-        ],  # fmt: skip
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-
 
 AGREE = ("completed", "reason", "world_model", "true_world", "bars", "decisions", "faults")
 """What the runs agree on (the times too, fault-free: pushed readings change no decision)."""
@@ -97,3 +68,24 @@ def test_the_run_with_a_served_cell_is_the_in_process_run(
     if scenario == "drop-lever":
         drop = next(m for m in events if isinstance(m, FaultInjected))
         assert any(c.cause == "drop" and c.time_s == drop.time_s for c in changes)
+
+
+def test_serve_lists_its_modules_and_refuses_bad_input_in_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from symbiont.interface.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["serve", "--help"])
+    shown = capsys.readouterr().out
+    assert "{cell,robot,human,sensors,monitor,planner,allocator}" in shown
+    job = str(DROP.parents[1])
+    assert main(["serve", "robot", job, "--scenario", str(DROP)]) == 2
+    assert capsys.readouterr().err == (
+        "symbiont: --scenario is for serve cell (the cell injects the faults)\n"
+    )
+    missing = tmp_path / "none.toml"
+    assert main(["serve", "cell", job, "--scenario", str(missing)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"{missing}:1:1: expected a file, found none at this path"
+    ]

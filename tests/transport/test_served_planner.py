@@ -12,9 +12,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring
+from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring, serve
 from test_same_run import DROP, outcome
-from test_served_cell import AGREE, serve
+from test_served_cell import AGREE
 
 from symbiont.bus.log import read_events
 from symbiont.bus.messages import AllocationProposed, HumanDecision, PlanReady, RunStarted
