@@ -42,6 +42,7 @@ COMMANDS: dict[str, tuple[tuple[str, ...], float]] = {
     "plan cranfield --format json": (("plan", "examples/cranfield", "--format", "json"), 3.5),
     "plan cranfield --emt": (("plan", "examples/cranfield", "--emt"), 0.0),
     "plan cranfield --tree": (("plan", "examples/cranfield", "--tree"), 0.0),
+    "plan cranfield --planner search": (("plan", "examples/cranfield", "--planner", "search"), 0.0),
     "validate cranfield": (
         ("validate", "examples/cranfield", "tests/fixtures/cranfield/expected-plan-assembled.txt"),
         0.0,

@@ -37,6 +37,7 @@ def test_importing_the_cli_imports_no_subsystem() -> None:
     [
         ["plan", "examples/cranfield"],
         ["plan", "examples/cranfield", "--emt", "--format", "json"],
+        ["plan", "examples/cranfield", "--tree"],  # drawn as rich's Tree draws it, without rich
         ["validate", "examples/cranfield", "tests/fixtures/cranfield/expected-plan-assembled.txt"],
         # check reads every file a job names (resources, sensors, ...): given the planning
         # inputs alone, it loads only what planning needs
@@ -66,6 +67,17 @@ def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) ->
         assert "symbiont.schema" not in loaded and "difflib" not in loaded
         # its values are made by symbiont.values, not dataclasses (with inspect, ast, dis...)
         assert not {"dataclasses", "inspect", "shutil"} & loaded
+
+
+def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
+    code = (
+        "import contextlib, io\nfrom symbiont.interface.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    assert main(['plan', 'examples/cranfield', '--planner', 'search']) == 0"
+    )
+    loaded = _loaded(code)
+    assert _heavy(loaded) == {"symbiont.planning.search"}
+    assert not {"dataclasses", "inspect", "shutil"} & loaded
 
 
 @pytest.mark.parametrize("flag", ["--help", "--version"])

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
 from symbiont.planning.problem import PlanResult
-from symbiont.planning.task_tree import TaskTree
+from symbiont.planning.task_tree import Subtask, TaskTree
 
 if TYPE_CHECKING:
     from symbiont.monitoring.coverage import MonitoringCoverage
@@ -51,17 +51,49 @@ def emt_text(emt: ExecutionMonitoringTable) -> str:
 
 def tree_text(tree: TaskTree, width: int = 100) -> str:
     """Fig. 2: the job, its subtasks and their elemental sub-subtasks."""
+    root = (f"Job: {tree.job}", [_subtask_branch(s) for s in tree.subtasks])
+    lines = _tree_lines(root)
+    if all(len(line) <= width and line.count(":") < 2 for line in lines):
+        return "".join(line + "\n" for line in lines)
+    return _rich_tree_text(root, width)  # a line rich would wrap, or an :emoji: it would draw
+
+
+_Branch = tuple[str, list[Any]]
+"""A label and its children, each a branch."""
+
+
+def _subtask_branch(s: Subtask) -> _Branch:
+    if len(s.elements) == 1:
+        return (f"{s.id}. {s.elements[0]}", [])
+    label = f"{s.id}. " + " + ".join(e.name.name for e in s.elements)
+    return (label, [(str(e), []) for e in s.elements])
+
+
+def _tree_lines(branch: _Branch) -> list[str]:
+    """The lines rich's ``Tree`` draws for ``branch`` where no line is wrapped (start-up: no
+    ``rich`` for ``plan --tree``, issue 9; ``tests/interface/test_render.py`` compares them)."""
+    return [branch[0], *_children_lines(branch[1], "")]
+
+
+def _children_lines(children: list[_Branch], guides: str) -> list[str]:
+    lines = []
+    for i, (label, grandchildren) in enumerate(children):
+        last = i == len(children) - 1
+        lines.append(f"{guides}{'└── ' if last else '├── '}{label}")
+        lines += _children_lines(grandchildren, guides + ("    " if last else "│   "))
+    return lines
+
+
+def _rich_tree_text(branch: _Branch, width: int) -> str:
     from rich.console import Console  # rich loads only for what it draws
     from rich.tree import Tree
 
-    root = Tree(f"Job: {tree.job}")
-    for s in tree.subtasks:
-        if len(s.elements) == 1:
-            root.add(f"{s.id}. {s.elements[0]}")
-        else:
-            branch = root.add(f"{s.id}. " + " + ".join(e.name.name for e in s.elements))
-            for e in s.elements:
-                branch.add(str(e))
+    def add(node: Tree, children: list[_Branch]) -> None:
+        for label, grandchildren in children:
+            add(node.add(label), grandchildren)
+
+    root = Tree(branch[0])
+    add(root, branch[1])
     buf = io.StringIO()
     Console(file=buf, width=width, color_system=None, highlight=False).print(root, markup=False)
     return buf.getvalue()
