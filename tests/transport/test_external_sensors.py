@@ -95,15 +95,18 @@ def test_served_robot_and_sensors_end_a_fault_free_run_as_the_in_process_run(
     assert all("job completed" in out for out in outs)
 
 
+@pytest.mark.parametrize(
+    "external", [("robot", "sensors"), ("cell", "robot", "sensors")], ids=["run's cell", "served"]
+)
 def test_a_sensor_process_killed_mid_run_is_noticed_and_a_new_one_reads_the_cell_at_once(
-    tmp_path: Path,
+    tmp_path: Path, external: tuple[str, ...]
 ) -> None:
     """Module gone -> dispatching stopped -> the human told -> back -> resumed; the new
-    suite asks the cell for its state when it joins, and pushes readings before anything else
-    is dispatched (it does not wait for a PlanRequested that will not come)."""
+    suite asks the cell (in the run's process, or served) for its state when it joins, and
+    pushes readings before anything else is dispatched (it does not wait for a PlanRequested
+    that will not come)."""
     endpoint = free_endpoint()
-    external = ("robot", "sensors")
-    procs: dict[str, list[subprocess.Popen[str]]] = {"robot": [], "sensors": []}
+    procs: dict[str, list[subprocess.Popen[str]]] = {m: [] for m in external}
     dispatched = 0
 
     def watch(m: Message) -> None:
@@ -125,7 +128,7 @@ def test_a_sensor_process_killed_mid_run_is_noticed_and_a_new_one_reads_the_cell
                 bus, [], external, seed=SEED, runs=tmp_path, monitoring=monitoring, watch=watch
             )
         finally:
-            for p in (*procs["robot"], *procs["sensors"]):
+            for p in (p for started in procs.values() for p in started):
                 if p.poll() is None:
                     p.kill()
                 p.wait(timeout=30)

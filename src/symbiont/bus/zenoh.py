@@ -323,6 +323,14 @@ class ZenohBus(Subscribers):
         self._drain()
         return kind in self._responders or self._responding.get(kind.__name__, 0) > 0
 
+    def announced(self, timeout: float = 2.0) -> frozenset[str]:
+        """The modules of the cell announced now, asked of the network (a liveliness query):
+        unlike ``present``, which follows the tokens as they reach this bus, it answers with
+        what the processes it is connected to know at once."""
+        replies = self.session.liveliness().get(f"symbiont/{self.cell}/@module/*", timeout=timeout)
+        names = {str(r.ok.key_expr).rsplit("/", 1)[-1] for r in replies if r.ok is not None}
+        return frozenset(names) | self.present()
+
     def present(self) -> frozenset[str]:
         """The modules of the cell that have announced themselves and are still there."""
         self._drain()

@@ -161,7 +161,7 @@ def serve_cell(
             return
         started.append(m)
         run = {name for p in m.processes for name in p.modules}
-        present = bus.present()
+        present = bus.announced()  # as the run saw them: a token may not have reached us yet
         for r in resources:
             if r.name not in present or r.name in run:
                 played[r.name] = SimulatedResource(
