@@ -68,12 +68,21 @@ def test_runs_are_reproducible_from_the_seed(tmp_path: Path) -> None:
     b = cranfield_run(tmp_path / "b", seed=7)
     c = cranfield_run(tmp_path / "c", seed=8)
     assert a.log and b.log
-    # the same messages, but for the header's wall-clock start
-    header_a, *rest_a = a.log.read_text().splitlines()
-    header_b, *rest_b = b.log.read_text().splitlines()
+    # the same messages, but for the header's wall-clock start, and the checkpoint files'
+    # names and digests (the state saved names the journal)
+    header_a, *rest_a = map(_without_file, a.log.read_text().splitlines())
+    header_b, *rest_b = map(_without_file, b.log.read_text().splitlines())
     assert rest_a == rest_b
     assert _without_start(header_a) == _without_start(header_b)
     assert a.makespan_s == b.makespan_s != c.makespan_s
+
+
+def _without_file(line: str) -> str:
+    data = json.loads(line)
+    if data["type"] != "Checkpoint":
+        return line
+    assert data.pop("file") and data.pop("sha256")
+    return json.dumps(data)
 
 
 def _without_start(line: str) -> dict[str, object]:

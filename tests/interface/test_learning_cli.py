@@ -174,10 +174,12 @@ def test_ten_concurrent_runs_keep_every_observation(learning_job: Path, tmp_path
     assert [r["record"] for r in records].count("prior") == 1
     seen = {(r["run"], r["message"]) for r in records if r["record"] == "observation"}
     for log in logs:  # each run's every completed subtask, by its line in its event log
+        messages = [  # not the journal's checkpoint records: lines, not messages sent
+            t for t in (json.loads(line)["type"] for line in log.read_text().splitlines())
+            if t != "Checkpoint"
+        ]  # fmt: skip
         completed = {
-            (log.stem, n)
-            for n, line in enumerate(log.read_text().splitlines(), start=1)
-            if json.loads(line)["type"] == "SubtaskCompleted"
+            (log.stem, n) for n, t in enumerate(messages, start=1) if t == "SubtaskCompleted"
         }
         assert len(completed) == 85 and completed <= seen
     assert len(seen) == 850

@@ -308,7 +308,9 @@ def test_the_learning_of_a_resumed_run_counts_each_observation_once(tmp_path: Pa
     assert crashed.returncode == -9
     assert len(_observations(lb)) > 0  # the run logged what it learned as it went
     (log,) = b.glob("*.jsonl")
-    assert cli("resume", str(log)).returncode == 0
+    resumed = cli("resume", str(log))
+    assert resumed.returncode == 0
+    assert "from checkpoint" in resumed.stdout  # the learner given the run's part from the log
     # the same observations, each once (their message numbers after the stop count the
     # RunResumed record), and no (run, message) twice in the log
     assert _observations(la, "message") == _observations(lb, "message")

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 import symbiont
+from symbiont.allocation.learning import Learner
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.log import EventLog, JournalContents
 from symbiont.bus.messages import EXECUTIVE, Checkpoint, Message
@@ -128,6 +129,14 @@ def outside(
             out["decider"] = decider
     out.update(more)
     return out
+
+
+def learned_by(learner: Learner | None, run_id: str) -> dict[str, int]:
+    """What a checkpoint says of the learner (which belongs to the command): how many of
+    this run's observations it had taken."""
+    if learner is None:
+        return {}
+    return {"learned": sum(o.run == run_id for o in learner.observations)}
 
 
 def _mappingproxy(m: types.MappingProxyType[Any, Any]) -> tuple[Any, ...]:

@@ -158,7 +158,7 @@ class MonitorState:
             rows = continuing[first : first + len(s.elements)]
             common = set.intersection(*(set(r) for r in rows)) if rows else set()
             self.continuing_of[s.id] = (
-                [c for c in rows[0] if c in common and self._monitorable(c)] if rows else []
+                self.model.monitorable_of(c for c in rows[0] if c in common) if rows else []
             )
 
     def _subtask(self, subtask_id: int) -> tuple[Subtask, tuple[PlanStep, ...]] | None:

@@ -64,7 +64,7 @@ class WorldChecks(MonitorState):
         """What the readings, without the sensors ``aside``, contradict in ``world``, and the
         conditions without parameters they confirm that it lacks."""
         removed = [
-            c for c in world if self._monitorable(c) and self._judge(c, readings, aside) is False
+            c for c in self.model.monitorable_of(world) if self._judge(c, readings, aside) is False
         ]
         added = [
             t.pattern

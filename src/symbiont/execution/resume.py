@@ -34,7 +34,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from symbiont.allocation.exploration import Explorer
-from symbiont.allocation.learning import Learner
+from symbiont.allocation.learning import Learner, Observation
 from symbiont.allocation.resources import Resources
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.clock import ReplayClock
@@ -59,7 +59,15 @@ from symbiont.bus.messages import (
     SubtaskCompleted,
     WorldModelUpdated,
 )
-from symbiont.execution.checkpoint import Checkpointer, checkpointable, latest, load, outside
+from symbiont.execution.checkpoint import (
+    Checkpointer,
+    Loaded,
+    checkpointable,
+    latest,
+    learned_by,
+    load,
+    outside,
+)
 from symbiont.execution.modules import Approver, Decider, replan
 from symbiont.execution.run import (
     Interrupts,
@@ -100,6 +108,9 @@ class ResumeSetup:
     """What was learned before the run began (3.1); the replay learns the run's part again."""
     explorer: Explorer | None = None
     truth: Resources | None = None
+    observed: tuple[Observation, ...] = ()
+    """This run's own observations that its observation log holds, in the order taken: a
+    resume from a checkpoint gives the learner those taken before it."""
 
 
 class _Replayer:
@@ -204,6 +215,11 @@ def resume_job(
     try:
         if _may_checkpoint(setup, header):
             loaded, why = load(journal, _objects(setup, replayer, clock, approver, watch))
+            if loaded is not None and (gap := _relearn(loaded, setup)):
+                why = f"{journal.path.parent / loaded.record.file}: warning: {gap}; replaying"
+                why += " the whole journal"
+                loaded, clock = None, ReplayClock()
+                approver = _approver(replayer, setup.approver)
             if why and warn is not None:
                 warn(why)
         elif latest(journal.events) is not None and warn is not None:
@@ -244,8 +260,11 @@ def resume_job(
         _cross(w, len(journal.events), setup.forced, _interrupted_before(replayer))
         checkpoints = None
         if _may_checkpoint(setup, header) and checkpointable(w):
-            names = outside(w, replayer, watch, setup.decider, {"approver": approver})
-            checkpoints = Checkpointer(w, live, lambda: names)
+            more = {"approver": approver, **({"learner": setup.learner} if setup.learner else {})}
+            names = outside(w, replayer, watch, setup.decider, more)
+            checkpoints = Checkpointer(
+                w, live, lambda: names, lambda: learned_by(setup.learner, header.run_id)
+            )
         drive(w, interrupts or Interrupts(), live.write, checkpoints)
     finally:
         live.close()
@@ -259,11 +278,10 @@ def resume_job(
 
 def _may_checkpoint(setup: ResumeSetup, header: RunStarted) -> bool:
     """Checkpoints are used, and taken, unless the job files changed (``--force``: the
-    state saved is of the old files), the run learns or explores (the learner belongs to
-    the command, which saves it), or it keeps real time."""
+    state saved is of the old files), the run explores (the explorer belongs to the
+    command, which reports it), or it keeps real time."""
     return (
         not setup.forced
-        and setup.learner is None
         and setup.explorer is None
         and not _realtime_run(header)
         and setup.realtime is None
@@ -289,7 +307,22 @@ def _objects(
     out["approver"] = approver
     if setup.decider is not None:
         out["decider"] = setup.decider
+    if setup.learner is not None:
+        out["learner"] = setup.learner
     return out
+
+
+def _relearn(loaded: Loaded, setup: ResumeSetup) -> str:
+    """Give the command's learner this run's observations the checkpoint's run had taken
+    (from the observation log); why not, if the log does not hold them all."""
+    learned = int(loaded.extra.get("learned", 0))
+    if setup.learner is None:
+        return "" if not learned else "it learned, this resume does not"
+    if len(setup.observed) < learned:
+        return f"the observation log holds {len(setup.observed)} of its {learned} observations"
+    for o in setup.observed[:learned]:
+        setup.learner.observe(o)
+    return ""
 
 
 def _unwatched(m: Message) -> None:

@@ -10,10 +10,10 @@ run that stopped; ``replay_world`` rebuilds the world model from a log.
 With a ``learner`` the run learns the resources' capabilities (3.1): each finished subtask
 is an ``Observation`` -- from the Automated Monitor when it runs, else from the
 ``SubtaskCompleted`` itself -- stamped with the run's id and the number of the message it
-was read from (its line in the event log), and the DTA allocates by what has been learned
-so far, this run included. ``explorer`` makes the first allocation explore (3.1,
-``exploration.py``); ``truth`` gives the simulated resources capabilities other than the
-estimates the DTA sees, so that learning can be tested.
+was read from (its line in the event log, the journal's own records not counted), and the
+DTA allocates by what has been learned so far, this run included. ``explorer`` makes the
+first allocation explore (3.1, ``exploration.py``); ``truth`` gives the simulated resources
+capabilities other than the estimates the DTA sees, so that learning can be tested.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ from symbiont.bus.messages import (
     WorldModelUpdated,
 )
 from symbiont.execution.cell import Inbox
-from symbiont.execution.checkpoint import Checkpointer, checkpointable, outside
+from symbiont.execution.checkpoint import Checkpointer, checkpointable, learned_by, outside
 from symbiont.execution.convert import conditions_from, patterns_from
 from symbiont.execution.header import run_started
 from symbiont.execution.modules import Approver, Decider, approve_all
@@ -255,9 +255,9 @@ def run_job(
         )  # fmt: skip
         w.scheduler.after(0.0, w.executive.start)
         checkpoints = None
-        if log is not None and explorer is None and learner is None and checkpointable(w):
-            names = outside(w, log, watch, decider)
-            checkpoints = Checkpointer(w, log, lambda: names)
+        if log is not None and explorer is None and checkpointable(w):
+            names = outside(w, log, watch, decider, {"learner": learner} if learner else {})
+            checkpoints = Checkpointer(w, log, lambda: names, lambda: learned_by(learner, run_id))
         drive(w, interrupts or Interrupts(), log.write if log else None, checkpoints)
     finally:
         if log is not None:

@@ -68,7 +68,7 @@ from symbiont.monitoring.simulated import SimulatedSensors
 from symbiont.planning.problem import Limits
 from symbiont.planning.task_tree import TaskTree
 from symbiont.planning.unify import Unifier
-from symbiont.planning.world import satisfy
+from symbiont.planning.world import WorldModel, satisfy
 from symbiont.recovery.fixes import PlanFixes
 
 MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
@@ -307,7 +307,7 @@ def wire(
     elif monitoring is not None:
         sensors = SimulatedSensors(
             monitoring.model,
-            partial(_true_state, world),
+            partial(_true_world, world),
             random.Random(rng.random()),
         )
         injector = FaultInjector(
@@ -485,8 +485,8 @@ class Performer:
         perform_subtask(self.world, rows_of(self.executive, d.subtask_id), missed)
 
 
-def _true_state(world: SimulatedWorld) -> tuple[Condition, ...]:
-    return tuple(world.true_state)
+def _true_world(world: SimulatedWorld) -> WorldModel:
+    return world.true_state
 
 
 def _holds_in_cell(world: SimulatedWorld, unifier: Unifier, goal: Condition) -> bool:

@@ -197,7 +197,7 @@ def _resume(
     truth = read_resources(args.truth) if args.truth else None
     monitoring = _monitoring(args, job)
     state = open_learned(args, job, resources, Path(path), write=True)
-    learner = _learner(state, resources, header) if state is not None else None
+    learner, observed = _learner(state, resources, header) if state is not None else (None, ())
     explorer = None
     if learner is not None and args.explore is not None:
         import random
@@ -215,7 +215,7 @@ def _resume(
     setup = ResumeSetup(
         job, resources, args.policy, args.planner, args.seed, monitoring, approver,
         _decider(args, monitoring, console, progress, None), args.realtime, forced=forced,
-        learner=learner, explorer=explorer, truth=truth,
+        learner=learner, explorer=explorer, truth=truth, observed=observed,
     )  # fmt: skip
     interrupts = Interrupts()
     crossings: list[RunResumed] = []
@@ -276,19 +276,21 @@ def _crossing_line(m: RunResumed, journal: JournalContents) -> str:
     return f"{where}: {what} was in flight; {said.get(m.finding, m.finding)}"
 
 
-def _learner(state: Any, resources: Any, header: RunStarted) -> Any:
+def _learner(state: Any, resources: Any, header: RunStarted) -> tuple[Any, tuple[Any, ...]]:
     """The learner the run started with: the observations of other runs logged before it
-    began (3.1). The replay takes this run's own again, in order; those already in the log
-    are not appended twice."""
+    began (3.1); and this run's own that the log holds, in the order taken. The replay (or
+    the resume from a checkpoint) takes this run's own again, in order; those already in the
+    log are not appended twice."""
     from symbiont.allocation.learning import Learner
     from symbiont.allocation.learning_store import append_observation, read_log
 
     started = header.started_utc[:19]
     names = set(resources.names)
-    before, mine = [], set()
+    before: list[Any] = []
+    mine: dict[Any, None] = {}
     for o, t in read_log(state.log).observations:
         if o.run == header.run_id:
-            mine.add(o)
+            mine[o] = None
         elif o.resource in names and (not t or t[:19] <= started):
             before.append(o)
     before.sort(key=lambda o: (o.run, o.message))
@@ -297,7 +299,7 @@ def _learner(state: Any, resources: Any, header: RunStarted) -> Any:
         if o not in mine:
             append_observation(state.log, o)
 
-    return Learner(resources, state.prior_strength, before, record)
+    return Learner(resources, state.prior_strength, before, record), tuple(mine)
 
 
 def run_runs(args: argparse.Namespace) -> int:

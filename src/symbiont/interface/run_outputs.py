@@ -76,7 +76,8 @@ def finish_run(
             console.print(f"Gantt chart: {args.gantt}")
         else:
             failed = True
-    report = json.dumps(report_json(summary), indent=1) + "\n"
+    asked = args.report is not None or to_stdout  # made only if asked for (0.4 s at N=500)
+    report = json.dumps(report_json(summary), indent=1) + "\n" if asked else ""
     if args.report is not None and str(args.report) != "-":
         if write_output(lambda: args.report.write_text(report), args.report, "report"):
             console.print(f"report: {args.report}")

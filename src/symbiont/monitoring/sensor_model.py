@@ -226,6 +226,17 @@ class SensorModel:
     def monitorable(self, condition: Condition) -> bool:
         return self.monitor(condition) is not None
 
+    def monitorable_of(self, conditions: Iterable[Condition]) -> list[Condition]:
+        """The monitorable ones among ``conditions``, in their order (``monitorable`` on
+        each, without a call per condition: a world model of a large job is long)."""
+        compiled, missing = self._compiled, _NOT_COMPILED
+        return [
+            c
+            for c in conditions
+            if (m := compiled.get(c, missing)) is not None
+            and (m is not missing or self.monitor(c) is not None)
+        ]
+
     def holds(self, condition: Condition, readings: Mapping[str, Reading]) -> bool:
         """3.2.1: some set V of ``condition`` matches every sensor's reading.
 

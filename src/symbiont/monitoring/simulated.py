@@ -47,6 +47,7 @@ from symbiont.language.terms import Condition, ObjectTypes
 from symbiont.monitoring.expectations import SensorKind, evaluate
 from symbiont.monitoring.sensor_model import Sensor, SensorModel
 from symbiont.planning.unify import Unifier
+from symbiont.planning.world import WorldModel
 
 ZERO: dict[SensorKind, Reading] = {
     SensorKind.BINARY: 0,
@@ -108,17 +109,20 @@ class SimulatedSensors:
         index = self._index()
         return {s.name: self._true_value(s, index, remember=False) for s in self.model.sensors}
 
-    def _index(self) -> dict[tuple[str, int], list[Condition]]:
+    def _index(self) -> Mapping[tuple[str, int], Iterable[Condition]]:
+        state = self._true_state()
+        if isinstance(state, WorldModel):  # indexed already: nothing scanned
+            return {key: state.named(*key) for key in self._wanted}
         index: dict[tuple[str, int], list[Condition]] = {}
         wanted = self._wanted
-        for c in self._true_state():
+        for c in state:
             key = (c.name, len(c.args))
             if key in wanted:
                 index.setdefault(key, []).append(c)
         return index
 
     def _true_value(
-        self, s: Sensor, index: Mapping[tuple[str, int], list[Condition]], remember: bool = True
+        self, s: Sensor, index: Mapping[tuple[str, int], Iterable[Condition]], remember: bool = True
     ) -> Reading:
         rule = s.simulate
         previous = self._last_true.get(s.name, ZERO[s.kind])

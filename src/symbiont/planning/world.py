@@ -25,9 +25,15 @@ class WorldModel:
     __slots__ = ("_all", "_by_name", "_by_arg")
 
     def __init__(self, conditions: Iterable[Condition] = ()) -> None:
-        self._all: dict[Condition, None] = {}
-        self._by_name: dict[tuple[str, int], dict[Condition, None]] = {}
-        self._by_arg: dict[tuple[str, int, int, str], dict[Condition, None]] = {}
+        self._all: dict[Condition, None]
+        self._by_name: dict[tuple[str, int], dict[Condition, None]]
+        self._by_arg: dict[tuple[str, int, int, str], dict[Condition, None]]
+        if type(conditions) is WorldModel:  # a copy: its indexes copied, not rebuilt
+            self._all = dict(conditions._all)
+            self._by_name = {k: dict(v) for k, v in conditions._by_name.items()}
+            self._by_arg = {k: dict(v) for k, v in conditions._by_arg.items()}
+            return
+        self._all, self._by_name, self._by_arg = {}, {}, {}
         for c in conditions:
             self.add(c)
 
@@ -82,11 +88,15 @@ class WorldModel:
                         break
         return best
 
+    def named(self, name: str, arity: int) -> Iterable[Condition]:
+        """The conditions named ``name`` with ``arity`` parameters, in insertion order."""
+        return self._by_name.get((name, arity), _NONE)
+
     def snapshot(self) -> frozenset[Condition]:
         return frozenset(self._all)
 
     def copy(self) -> WorldModel:
-        return WorldModel(self._all)
+        return WorldModel(self)
 
 
 def satisfy(
