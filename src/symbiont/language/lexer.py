@@ -11,7 +11,6 @@ import bisect
 import enum
 import re
 import stat
-import unicodedata
 from pathlib import Path
 from typing import NamedTuple
 
@@ -194,5 +193,7 @@ def describe_char(ch: str) -> str:
     """How an error message names a character: ``'*'``, or ``U+00A0 (no-break space)``."""
     if ch.isprintable() and ch != " ":
         return repr(ch)
+    import unicodedata  # a shared library, for bad input only (start-up, issue 9)
+
     name = unicodedata.name(ch, "")
     return f"U+{ord(ch):04X}" + (f" ({name.lower()})" if name else "")
