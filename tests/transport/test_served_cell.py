@@ -78,7 +78,7 @@ def test_serve_lists_its_modules_and_refuses_bad_input_in_one_line(
     with pytest.raises(SystemExit):
         main(["serve", "--help"])
     shown = capsys.readouterr().out
-    assert "{cell,robot,human,sensors,monitor,planner,allocator}" in shown
+    assert "{cell,robot,human,sensors,monitor,planner,allocator,executive}" in shown
     job = str(DROP.parents[1])
     assert main(["serve", "robot", job, "--scenario", str(DROP)]) == 2
     assert capsys.readouterr().err == (

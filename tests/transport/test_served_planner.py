@@ -88,3 +88,28 @@ def test_with_every_module_served_the_run_is_the_executive_and_the_human(
     assert isinstance(header, RunStarted)
     assert set(header.processes[0].modules) == {"executive", "human"}
     assert all("job completed" in out for out in outs), outs
+
+
+def test_the_run_that_follows_a_served_executive_is_the_in_process_run(tmp_path: Path) -> None:
+    """The executive owns the clock: served (``serve executive``), it is the clock's master
+    and the run's process follows it, with every other module in it. Fault-free only: with
+    the drop-lever scenario one run in about seventeen ended with another world model
+    (docs/decisions.md, "The executive in a process of its own")."""
+    chosen = Scenario()
+    local = run_job(JOB, RESOURCES, seed=SEED, runs=tmp_path / "in", monitoring=monitoring(chosen))
+    endpoint = free_endpoint()
+    with ZenohBus("cranfield", listen=[endpoint]) as bus:
+        started = [serve("executive", endpoint)]
+        s, outs = beside(
+            bus, started, ("executive",), seed=SEED, runs=tmp_path / "out",
+            monitoring=monitoring(chosen),
+        )  # fmt: skip
+    assert s.completed, s.reason
+    mine, theirs = outcome(s), outcome(local)
+    for key in (*AGREE, "times"):
+        assert mine[key] == theirs[key], key
+    assert "executive: job completed at" in outs[0], outs
+    assert s.log is not None
+    events = read_events(s.log)
+    header = events[0]
+    assert isinstance(header, RunStarted) and "executive" not in header.processes[0].modules

@@ -276,6 +276,11 @@ def drive(
     interrupted run's journal ends with a ``RunInterrupted`` record. ``safe_point`` is
     called at every safe point (``symbiont.execution.checkpoint``)."""
     executive = w.executive
+    if w.follower is not None:  # the executive is a process of its own: follow its clock
+        from symbiont.execution.remote_executive import follow
+
+        follow(w.follower, lambda: w.recorder.end is not None, w.bus)
+        return
 
     def stop() -> bool:
         if not interrupts.count or executive.finished:

@@ -14,6 +14,7 @@ import random
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from functools import partial
+from typing import TYPE_CHECKING
 
 from symbiont.allocation.exploration import Explorer
 from symbiont.allocation.learning import Learner, Observation, observation_of
@@ -70,6 +71,9 @@ from symbiont.planning.task_tree import TaskTree
 from symbiont.planning.unify import Unifier
 from symbiont.planning.world import WorldModel, satisfy
 from symbiont.recovery.fixes import PlanFixes
+
+if TYPE_CHECKING:
+    from symbiont.execution.sync import ClockFollower
 
 MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
 """The modules of a run that ``symbiont serve`` can also run alone, as they announce
@@ -188,6 +192,8 @@ class Wiring:
     """Whether the Automated Monitor watches the run."""
     interrupted: str = ""
     """The signal that stopped the run (``SIGINT``, ``SIGTERM``), if one did."""
+    follower: ClockFollower | None = None
+    """The run's side of the clock barrier when the executive is a process of its own."""
     faults_seen: list[FaultEvent] = field(default_factory=list)
     """The faults the cell said happened (``FaultInjected``), when it is a process of its own."""
     human: HumanInterface | None = None
@@ -262,6 +268,11 @@ def wire(
             if dispatched is not None and dispatched.subtask_id == m.subtask_id:
                 perform(dispatched)
 
+    led = "executive" in external  # the executive elsewhere owns the clock: follow it
+    if led:
+        from symbiont.execution.remote_executive import follow_clock
+
+        follow_clock(bus, clock)  # first: the clock is at each message's time
     if external and not remote_cell:
         bus.subscribe(SubtaskCompleted, performed)  # first: the world changes, then it is seen
     scheduler = Scheduler(clock, bus, inbox)
@@ -286,7 +297,12 @@ def wire(
         decider, answered_by = ScriptedHuman(monitoring.scenario), "script"
     human = HumanInterface(bus, clock, approver, decider, decided_by or answered_by)
     settings = ExecutiveOptions(planner, policy, resources.handover_s, watching, resources.names)
-    executive = Executive(bus, clock, scheduler, job, settings)
+    if led:
+        from symbiont.execution.remote_executive import ExecutiveView
+
+        executive: Executive = ExecutiveView(bus, clock, scheduler, job, settings)
+    else:
+        executive = Executive(bus, clock, scheduler, job, settings)
     injector: FaultInjector | None = None
     monitor: AutomatedMonitor | None = None
     sensors: SimulatedSensors | None = None
@@ -338,7 +354,13 @@ def wire(
     elif learn is not None:
         _observe_completions(bus, learn)
     sync = None
-    if external:
+    follower = None
+    if led:
+        from symbiont.execution.sync import ClockFollower
+
+        follower = ClockFollower(bus, scheduler, modules)  # type: ignore[arg-type]
+        bus.subscribe(JobAborted, lambda m: scheduler.stop())
+    elif external:
         from symbiont.bus.zenoh import ZenohBus
         from symbiont.execution.sync import ClockMaster
 
@@ -353,15 +375,16 @@ def wire(
 
         bus.on_presence(presence)
         sync = ClockMaster(bus, frozenset(external), lambda: recorder.end is not None)
-    _bound(bus, scheduler, executive, clock)
+    if not led:
+        bound(bus, scheduler, executive, clock)
     return Wiring(
         job, resources, seed, monitoring, clock, bus, scheduler, recorder, timeline, executive,
         world, simulated, injector, monitor, sensors, run_id=run_id, sync=sync,
-        watching=watching, faults_seen=faults_seen, human=human,
+        watching=watching, faults_seen=faults_seen, human=human, follower=follower,
     )  # fmt: skip
 
 
-def _bound(bus: Transport, scheduler: Scheduler, executive: Executive, clock: Clock) -> None:
+def bound(bus: Transport, scheduler: Scheduler, executive: Executive, clock: Clock) -> None:
     """No run that cannot end (issue 15): an aborted job stops the simulation, whoever
     aborted it, and simulated (virtual) time is bounded by 20 times the first expected
     makespan."""

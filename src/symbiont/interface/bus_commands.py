@@ -37,10 +37,11 @@ def run_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-SERVABLE = ("cell", "robot", "human", "sensors", "monitor", "planner", "allocator")
+SERVABLE = ("cell", "robot", "human", "sensors", "monitor", "planner", "allocator", "executive")
 """The modules ``serve`` runs alone: the simulated cell (its true world, faults and the
 resources and sensors no other process plays), one resource of it, its sensor suite (pushing
-its readings), the Automated Monitor (on those readings), the Job Planner and the DTA."""
+its readings), the Automated Monitor (on those readings), the Job Planner, the DTA and the
+executive (which owns the clock: ``symbiont run --external executive`` follows it)."""
 
 
 def add_serve_command(sub: Any, arguments: bool = True) -> None:
@@ -62,7 +63,9 @@ def add_serve_command(sub: Any, arguments: bool = True) -> None:
     serve.add_argument(
         "--scenario", type=Path, help="serve cell: the faults to inject (the run's --scenario)"
     )
-    serve.add_argument("--policy", default="", help="serve allocator: the allocation policy")
+    serve.add_argument(
+        "--policy", default="", help="serve allocator, executive: the allocation policy"
+    )
     add_bus_arguments(serve, default="zenoh")
 
 
@@ -83,7 +86,7 @@ def run_serve(args: argparse.Namespace) -> int:
     job = job_from_args(args)
     module = _module(args, job)  # every input read before the bus opens: bad input first
     # a module that must hear the other served modules is a client the run routes for
-    client = args.module in ("cell", "sensors", "monitor") and not args.listen
+    client = args.module in ("cell", "sensors", "monitor", "executive") and not args.listen
     bus = open_bus(args, job.name, client=client)
     if bus is None:
         return ExitCode.ENVIRONMENT
@@ -114,6 +117,11 @@ def _module(args: argparse.Namespace, job: Any) -> Callable[[Any], str]:
             drawn = read_resources(resources_file(args, job))
         return lambda bus: serve.serve_sensors(bus, model, seed, resources=drawn, say=print)
     resources = read_resources(resources_file(args, job))
+    if name == "executive":
+        from symbiont.execution.remote_executive import serve_executive
+
+        planner = job.inputs.planner or "goalstack"
+        return lambda bus: serve_executive(bus, job, resources, planner=planner, policy=args.policy)
     if name == "allocator":
         return lambda bus: serve.serve_allocator(bus, resources, args.policy, say=print)
     if name == "cell":
