@@ -30,6 +30,7 @@ from rich.console import Console
 
 from symbiont.bus.log import CRASH_ENV, read_events
 from symbiont.bus.messages import RunResumed
+from symbiont.execution.checkpoint import KEEP_ENV
 from symbiont.execution.crash_points import Finished, killed_at, problems
 from symbiont.interface.cli import main as symbiont
 
@@ -45,8 +46,9 @@ def run_argv(runs: Path, scenario: Path | None) -> list[str]:
     return argv + (["--scenario", str(scenario)] if scenario else [])
 
 
-def quiet(argv: list[str]) -> int:
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+def quiet(argv: list[str], out: io.StringIO | None = None) -> int:
+    stdout = out if out is not None else io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(io.StringIO()):
         return symbiont(argv)
 
 
@@ -61,13 +63,16 @@ def main() -> int:
     rng = random.Random(args.seed)
     failures: list[str] = []
     findings: collections.Counter[str] = collections.Counter()
+    checkpointed = 0
     with tempfile.TemporaryDirectory() as name:
         tmp = Path(name)
         whole: dict[str, Finished] = {}
+        os.environ[KEEP_ENV] = "1"  # so that a kill at k is left the checkpoint it had then
         for label, scenario in SCENARIOS.items():
             assert quiet(run_argv(tmp / label, scenario)) == 0
             (log,) = (tmp / label).glob("*.jsonl")
             whole[label] = Finished.of(log)
+        del os.environ[KEEP_ENV]
         for i in range(args.points):
             label = rng.choice(sorted(SCENARIOS))
             run = whole[label]
@@ -85,10 +90,15 @@ def main() -> int:
                 if killed.returncode != -9 or len(log.read_bytes().splitlines()) != k:
                     failures.append(f"{label} k={k}: the kill left {killed.returncode}")
                     continue
-                rc = subprocess.run([*command, "resume", str(log)], capture_output=True).returncode
+                resumed = subprocess.run(
+                    [*command, "resume", str(log)], capture_output=True, text=True
+                )
+                rc, said = resumed.returncode, resumed.stdout
             else:
                 log = killed_at(run, k, folder)
-                rc = quiet(["resume", str(log)])
+                out = io.StringIO()
+                rc, said = quiet(["resume", str(log)], out), out.getvalue()
+            checkpointed += "from checkpoint" in said
             found = problems(log, run) if rc == 0 else [f"resume exited {rc}"]
             failures += [f"{label} k={k}{' (process)' if real else ''}: {p}" for p in found]
             if not found:
@@ -98,8 +108,9 @@ def main() -> int:
                     if isinstance(m, RunResumed)
                 )
     console.print(
-        f"{args.points} kill points (seed {args.seed}), {len(failures)} failed; what the Monitor"
-        f" found of the subtask in flight: {dict(sorted(findings.items()))}"
+        f"{args.points} kill points (seed {args.seed}), {len(failures)} failed, {checkpointed}"
+        " resumed from a checkpoint; what the Monitor found of the subtask in flight:"
+        f" {dict(sorted(findings.items()))}"
     )
     for f in failures[:20]:
         console.print(f"  {f}")
@@ -111,6 +122,7 @@ def main() -> int:
             "seed": args.seed,
             "failures": failures,
             "findings": dict(findings),
+            "resumed_from_a_checkpoint": checkpointed,
         },
     )
     return 1 if failures else 0
