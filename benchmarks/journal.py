@@ -43,7 +43,7 @@ from rich.table import Table
 
 from symbiont.bus.log import read_events, read_journal
 from symbiont.bus.messages import Checkpoint, Dispatch, from_json
-from symbiont.execution.checkpoint import KEEP_ENV
+from symbiont.execution.checkpoint import EVERY_ENV, KEEP_ENV
 from symbiont.interface.cli import main as symbiont
 
 from _common import machine, stats, write_results
@@ -154,6 +154,13 @@ def resume_times(tmp: Path, sizes: list[int], repeats: int, full: bool) -> dict[
     out: dict[str, Any] = {}
     for n in sizes:
         job = job_of(n, tmp)
+        os.environ[EVERY_ENV] = str(10**9)  # the run without checkpoints, for their cost
+        t = time.perf_counter()
+        try:
+            assert quiet(run_argv(job, tmp / f"plain{n}", "dispatch")) == 0, n
+        finally:
+            del os.environ[EVERY_ENV]
+        plain = time.perf_counter() - t
         os.environ[KEEP_ENV] = "1"  # to count them; a run keeps only its latest
         t = time.perf_counter()
         try:
@@ -164,39 +171,45 @@ def resume_times(tmp: Path, sizes: list[int], repeats: int, full: bool) -> dict[
         (log,) = (tmp / f"whole{n}").glob("*.jsonl")
         lines = log.read_bytes().splitlines(keepends=True)
         events = read_events(log)
-        records = [(i, m) for i, m in enumerate(events) if isinstance(m, Checkpoint)]
-        sizes_b = [(log.parent / m.file).stat().st_size for _, m in records]
-        kept = [(i, m) for i, m in records if i < len(lines) - 3]
-        name = kept[-1][1].file if kept else ""
+        records = [(i, m.file) for i, m in enumerate(events) if isinstance(m, Checkpoint)]
+        sizes_b = [(log.parent / name).stat().st_size for _, name in records]
 
         def resume(
+            cut_at: int,
+            with_file: bool = True,
             lines: list[bytes] = lines,
             log: Path = log,
-            n: int = n,
-            name: str = name,
-            with_file: bool = True,
-        ) -> None:
-            folder = tmp / f"cut{n}-{next(_SERIAL)}"
+            records: list[tuple[int, str]] = records,
+        ) -> int:
+            """Resume the journal's first ``cut_at`` lines beside the checkpoint of the last
+            record among them; the lines it replays."""
+            folder = tmp / f"cut{next(_SERIAL)}"
             folder.mkdir()
             cut = folder / log.name
-            cut.write_bytes(b"".join(lines[:-3]))
-            if with_file and name:
-                shutil.copyfile(log.parent / name, folder / name)
+            cut.write_bytes(b"".join(lines[:cut_at]))
+            before = [(i, name) for i, name in records if i < cut_at]
+            if with_file and before:
+                shutil.copyfile(log.parent / before[-1][1], folder / before[-1][1])
             assert quiet(["resume", str(cut)]) == 0
             assert len(read_events(cut)) >= len(lines) - 1
+            return cut_at - (before[-1][0] + 1 if with_file and before else 0)
 
+        end, worst = len(lines) - 3, records[-1][0] if records else len(lines) - 3
         out[str(n)] = {
             "messages": len(lines),
             "run_s": whole,
+            "run_without_checkpoints_s": plain,
             "checkpoints": len(records),
             "checkpoint_bytes": sum(sizes_b),
             "largest_checkpoint_bytes": max(sizes_b, default=0),
-            "replayed_lines": len(lines) - 3 - (kept[-1][0] + 1 if kept else 0),
-            "resume": stats(timed(resume, repeats)),
+            "replayed_lines": resume(end),
+            "resume": stats(timed(lambda e=end: resume(e), repeats)),  # type: ignore[misc]
+            "worst_replayed_lines": resume(worst),
+            "worst_resume": stats(timed(lambda w=worst: resume(w), repeats)),  # type: ignore[misc]
         }
         if full:
             out[str(n)]["full_replay"] = stats(
-                timed(lambda r=resume: r(with_file=False), repeats)  # type: ignore[misc]
+                timed(lambda e=end: resume(e, with_file=False), repeats)  # type: ignore[misc]
             )
     return out
 
@@ -211,7 +224,7 @@ def main() -> int:
     ap.add_argument("--full-replay", action="store_true", help="also resume without the checkpoint")
     ap.add_argument("--output", type=Path, default=HERE / "results" / "journal.json")
     args = ap.parse_args()
-    console = Console(highlight=False)
+    console = Console(highlight=False, width=140)
     load = os.getloadavg()
     with tempfile.TemporaryDirectory(dir=HERE.parent) as name:  # on the disk the runs use
         tmp = Path(name)
@@ -235,8 +248,8 @@ def main() -> int:
     )
     r = Table(title="symbiont resume, killed 3 messages before the end", title_justify="left")
     for col in (
-        "N parts", "messages", "run s", "checkpoints", "MB in all", "largest MB",
-        "lines replayed", "resume median s", "whole replay s",
+        "N", "messages", "run s", "no ckpt s", "ckpts", "MB", "max MB",
+        "replayed", "resume s", "worst replayed", "worst s", "whole replay s",
     ):  # fmt: skip
         r.add_column(col, justify="right")
     for n, row in resumes.items():
@@ -245,11 +258,14 @@ def main() -> int:
             n,
             str(row["messages"]),
             f"{row['run_s']:.2f}",
+            f"{row['run_without_checkpoints_s']:.2f}",
             str(row["checkpoints"]),
             f"{row['checkpoint_bytes'] / 1e6:.1f}",
             f"{row['largest_checkpoint_bytes'] / 1e6:.2f}",
             str(row["replayed_lines"]),
             f"{row['resume']['median_ms'] / 1000:.2f}",
+            str(row["worst_replayed_lines"]),
+            f"{row['worst_resume']['median_ms'] / 1000:.2f}",
             f"{full['median_ms'] / 1000:.2f}" if full else "",
         )
     console.print(r)

@@ -34,11 +34,13 @@ from typing import Any
 
 import symbiont
 from symbiont.allocation.learning import Learner
+from symbiont.allocation.resources import Resources
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.log import EventLog, JournalContents
 from symbiont.bus.messages import EXECUTIVE, Checkpoint, Message
 from symbiont.execution.scenario import ScriptedHuman
-from symbiont.execution.wiring import Wiring
+from symbiont.execution.wiring import Monitoring, Wiring
+from symbiont.job import Job
 
 MIN_LINES = 100
 """At least this many journal lines between two checkpoints."""
@@ -105,30 +107,48 @@ def checkpointable(w: Wiring) -> bool:
 
 
 def outside(
+    *,
+    journal: object,
+    clock: object,
+    job: Job,
+    resources: Resources,
+    monitoring: Monitoring | None,
+    watch: object | None,
+    approver: object,
+    decider: object | None,
+    learner: Learner | None,
+) -> dict[str, object]:
+    """What belongs to the process, by the name it is pickled as: the journal's writer, the
+    clock, the inputs read from the job's files, the watcher, the approver, the decider given
+    (``None``, or the scenario's: that is the run's), the learner."""
+    out: dict[str, object] = {"journal": journal, "clock": clock, "job": job}
+    out["resources"] = resources
+    for i, r in enumerate(resources):
+        out[f"resource {i}"] = r
+    if monitoring is not None:
+        out["monitoring"] = monitoring
+        out["model"] = monitoring.model
+    named = {"watch": watch, "approver": approver, "decider": decider, "learner": learner}
+    out.update((k, v) for k, v in named.items() if v is not None)
+    if isinstance(decider, ScriptedHuman):
+        del out["decider"]
+    return out
+
+
+def outside_of(
     w: Wiring,
     journal: object,
     watch: object | None,
     decider: object | None,
-    more: Mapping[str, object] = {},  # noqa: B006 -- read only
+    learner: Learner | None,
 ) -> dict[str, object]:
-    """What belongs to the process, by the name it is pickled as: the journal's writer, the
-    watcher, the approver, the decider given (``None``: the scenario's, which is the run's),
-    the clock, and the inputs read from the job's files."""
-    out: dict[str, object] = {"journal": journal, "clock": w.clock, "job": w.job}
-    out["resources"] = w.resources
-    for i, r in enumerate(w.resources):
-        out[f"resource {i}"] = r
-    if w.monitoring is not None:
-        out["monitoring"] = w.monitoring
-        out["model"] = w.monitoring.model
-    if watch is not None:
-        out["watch"] = watch
-    if w.human is not None:
-        out["approver"] = w.human.approver
-        if decider is not None and not isinstance(decider, ScriptedHuman):
-            out["decider"] = decider
-    out.update(more)
-    return out
+    """``outside`` for the run ``w``."""
+    approver = w.human.approver if w.human is not None else None
+    return outside(
+        journal=journal, clock=w.clock, job=w.job, resources=w.resources,
+        monitoring=w.monitoring, watch=watch, approver=approver, decider=decider,
+        learner=learner,
+    )  # fmt: skip
 
 
 def learned_by(learner: Learner | None, run_id: str) -> dict[str, int]:

@@ -67,6 +67,7 @@ from symbiont.execution.checkpoint import (
     learned_by,
     load,
     outside,
+    outside_of,
 )
 from symbiont.execution.modules import Approver, Decider, replan
 from symbiont.execution.run import (
@@ -260,8 +261,7 @@ def resume_job(
         _cross(w, len(journal.events), setup.forced, _interrupted_before(replayer))
         checkpoints = None
         if _may_checkpoint(setup, header) and checkpointable(w):
-            more = {"approver": approver, **({"learner": setup.learner} if setup.learner else {})}
-            names = outside(w, replayer, watch, setup.decider, more)
+            names = outside_of(w, replayer, watch, setup.decider, setup.learner)
             checkpoints = Checkpointer(
                 w, live, lambda: names, lambda: learned_by(setup.learner, header.run_id)
             )
@@ -296,20 +296,11 @@ def _objects(
     watch: Callable[[Message], None] | None,
 ) -> dict[str, object]:
     """What a checkpoint names and this resume gives: the objects of this process."""
-    out: dict[str, object] = {"journal": replayer, "clock": clock, "job": setup.job}
-    out["resources"] = setup.resources
-    for i, r in enumerate(setup.resources):
-        out[f"resource {i}"] = r
-    if setup.monitoring is not None:
-        out["monitoring"] = setup.monitoring
-        out["model"] = setup.monitoring.model
-    out["watch"] = watch if watch is not None else _unwatched
-    out["approver"] = approver
-    if setup.decider is not None:
-        out["decider"] = setup.decider
-    if setup.learner is not None:
-        out["learner"] = setup.learner
-    return out
+    return outside(
+        journal=replayer, clock=clock, job=setup.job, resources=setup.resources,
+        monitoring=setup.monitoring, watch=watch if watch is not None else _unwatched,
+        approver=approver, decider=setup.decider, learner=setup.learner,
+    )  # fmt: skip
 
 
 def _relearn(loaded: Loaded, setup: ResumeSetup) -> str:

@@ -44,7 +44,7 @@ from symbiont.bus.messages import (
     WorldModelUpdated,
 )
 from symbiont.execution.cell import Inbox
-from symbiont.execution.checkpoint import Checkpointer, checkpointable, learned_by, outside
+from symbiont.execution.checkpoint import Checkpointer, checkpointable, learned_by, outside_of
 from symbiont.execution.convert import conditions_from, patterns_from
 from symbiont.execution.header import run_started
 from symbiont.execution.modules import Approver, Decider, approve_all
@@ -256,7 +256,7 @@ def run_job(
         w.scheduler.after(0.0, w.executive.start)
         checkpoints = None
         if log is not None and explorer is None and checkpointable(w):
-            names = outside(w, log, watch, decider, {"learner": learner} if learner else {})
+            names = outside_of(w, log, watch, decider, learner)
             checkpoints = Checkpointer(w, log, lambda: names, lambda: learned_by(learner, run_id))
         drive(w, interrupts or Interrupts(), log.write if log else None, checkpoints)
     finally:
