@@ -3,10 +3,10 @@
 The clock across processes belongs to the executive (settled): its process is the clock's
 master (``ClockMaster``) and every other process follows. ``serve_executive`` waits for the
 run (``RunStarted``: the run's process announced its modules and wrote its header), takes
-the modules announced then as the ones the clock waits for, and drives the job as the
-executive of ``symbiont run`` does (Section 4's program flow, ``executive.py``): it asks
-for the plan, the allocation and the approval across the bus, dispatches, and stops
-dispatching while a module is gone.
+the modules its header lists and those announced then as the ones the clock waits for,
+and drives the job as the executive of ``symbiont run`` does (Section 4's program flow,
+``executive.py``): it asks for the plan, the allocation and the approval across the bus,
+dispatches, and stops dispatching while a module is gone.
 
 ``symbiont run JOB --external executive`` is then a follower (``follow``): its modules run
 on the executive's clock, and ``ExecutiveView`` keeps what the run's summary and its cell
@@ -148,7 +148,9 @@ def serve_executive(
     while not started:
         bus.wait(0.1)
         bus.run_until_idle()
-    others = bus.announced() - {"executive"}
+    # the run's own modules as its header lists them, and whatever else is announced
+    run = {module for p in started[0].processes for module in p.modules}
+    others = (bus.announced() | run) - {"executive"}
     monitored = "monitor" in others
     options = ExecutiveOptions(planner, policy, resources.handover_s, monitored, resources.names)
     executive = Executive(bus, clock, scheduler, job, options)
