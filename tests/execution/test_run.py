@@ -203,7 +203,8 @@ def test_run_without_approval_and_no_terminal_says_how(tmp_path: Path) -> None:
 
 def test_observations_name_their_run_and_their_line_in_the_event_log(tmp_path: Path) -> None:
     """What issue 12's resume needs: each observation's (run id, message number) is the event
-    log's name and the line of the SubtaskCompleted it was read from."""
+    log's name and the number of the SubtaskCompleted it was read from among the log's
+    messages (the journal's ``Checkpoint`` records are not messages)."""
     from symbiont.allocation.learning import Learner
 
     job = load_example("cranfield")
@@ -212,10 +213,12 @@ def test_observations_name_their_run_and_their_line_in_the_event_log(tmp_path: P
     learner = Learner(resources)
     s = run_job(job, resources, runs=tmp_path, learner=learner)
     assert s.log is not None and s.run_id == s.log.stem
-    lines = s.log.read_text().splitlines()
-    assert json.loads(lines[0])["run_id"] == s.run_id
+    records = [json.loads(line) for line in s.log.read_text().splitlines()]
+    assert records[0]["run_id"] == s.run_id
+    messages = [r for r in records if r["type"] != "Checkpoint"]
+    assert len(messages) < len(records)  # the run took checkpoints
     assert len(learner.observations) == 85
     for o in learner.observations:
-        record = json.loads(lines[o.message - 1])
+        record = messages[o.message - 1]
         assert o.run == s.run_id and record["type"] == "SubtaskCompleted"
         assert (record["resource"], record["actual_s"]) == (o.resource, o.seconds)

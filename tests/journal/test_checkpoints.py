@@ -149,3 +149,19 @@ def test_killed_in_the_middle_of_the_drop_lever_recovery(
         assert found is not None and "warning" not in err, (k, out, err)
         assert int(found[1]) < 15, (k, found[0])
         check_resumed(log, dropped_often)
+
+
+def test_a_read_only_mapping_is_saved_and_rebuilt() -> None:
+    """A learning run's ``--truth`` resources hold read-only mappings; pickle cannot name the
+    ``mappingproxy`` type, so a checkpoint rebuilds them (the README's ``--truth`` run crashed
+    at its first checkpoint before)."""
+    import io
+    import types
+
+    from symbiont.execution import checkpoint
+
+    f = io.BytesIO()
+    checkpoint._Pickler(f, {}).dump({"actions": types.MappingProxyType({"Grasp": 1})})
+    back = checkpoint._Unpickler(io.BytesIO(f.getvalue()), {}).load()
+    assert isinstance(back["actions"], types.MappingProxyType)
+    assert dict(back["actions"]) == {"Grasp": 1}

@@ -26,6 +26,7 @@ import hashlib
 import io
 import os
 import pickle
+import sys
 import types
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
@@ -160,7 +161,13 @@ def learned_by(learner: Learner | None, run_id: str) -> dict[str, int]:
 
 
 def _mappingproxy(m: types.MappingProxyType[Any, Any]) -> tuple[Any, ...]:
-    return types.MappingProxyType, (dict(m),)
+    return read_only, (dict(m),)
+
+
+def read_only(d: dict[Any, Any]) -> types.MappingProxyType[Any, Any]:
+    """A read-only view of ``d`` (how a checkpoint rebuilds one: pickle cannot name the
+    ``mappingproxy`` type itself)."""
+    return types.MappingProxyType(d)
 
 
 def outside_object(name: str) -> object:
@@ -240,7 +247,17 @@ class Checkpointer:
         log.sync()  # the state saved is never ahead of the durable journal
         lines = log.lines
         name = checkpoint_name(log.path, lines)
-        data = dumps(w, self.names(), {**self.extra(), "lines": lines})
+        try:
+            data = dumps(w, self.names(), {**self.extra(), "lines": lines})
+        except (pickle.PicklingError, TypeError, AttributeError, RecursionError) as e:
+            # a checkpoint only makes a resume faster: the run goes on without them
+            self.interval = sys.maxsize
+            print(
+                f"{log.path}: warning: no checkpoints for this run (its state cannot be"
+                f" saved: {e}); a resume replays it whole",
+                file=sys.stderr,
+            )
+            return
         self.since = lines
         self.interval = self.every or max(MIN_LINES, len(data) // BYTES_PER_LINE)
         durable = log.sync_policy.mode != "none"
