@@ -3,8 +3,9 @@
 Not a timing benchmark: a robustness census. Runs the Cranfield job to the end twice --
 fault-free and with ``examples/cranfield/scenarios/drop-lever.toml`` -- then, for each of
 ``--points`` kill points drawn at random (seeded) over both runs' journals, resumes the
-journal a SIGKILL after that message leaves (``symbiont.execution.crash_points``) through
-``symbiont resume`` in process, and checks the end: the job completed, the same world model
+journal a SIGKILL after that message leaves, beside the checkpoint file it leaves
+(``symbiont.execution.crash_points``), through ``symbiont resume`` in process, and checks
+the end: the job completed, the same world model
 as the uninterrupted run, every subtask completed exactly once, the journal read whole.
 Every ``--every``-th point is a real process killed by ``SYMBIONT_CRASH_AFTER_MESSAGE`` and
 resumed by another process. Prints the census and writes

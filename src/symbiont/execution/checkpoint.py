@@ -5,13 +5,15 @@ journal after it (issue 12; Sections 3.2.3, 4; ``docs/decisions.md``).
 two timed events, never inside a handler). Once enough of the journal has passed since the
 last checkpoint -- ``MIN_LINES`` lines, or one line per ``BYTES_PER_LINE`` bytes of the last
 checkpoint, so that the bytes written for checkpoints stay about linear in the run -- it
-makes the journal durable, pickles the run (every module, the bus's queue and subscribers,
-the scheduler's timed events, the simulated cell's true world and every random generator's
-state) to ``<journal stem>.<lines>.checkpoint`` beside the journal (a temporary file,
-``fsync``, ``rename``), journals a ``Checkpoint`` record naming it with its SHA-256, and
-removes the checkpoint before it. What belongs to the process and not to the run -- the
-journal's writer, the human interface's approver and decider, the progress display, the
-clock, the job files read -- is pickled by name and given again by the resume (``load``).
+pickles the run (every module, the bus's queue and subscribers, the scheduler's timed
+events, the simulated cell's true world and every random generator's state) to
+``<journal stem>.<lines>.checkpoint`` beside the journal (a temporary file, ``fsync``,
+``rename``), journals a ``Checkpoint`` record naming it with its SHA-256, makes the journal
+durable, and removes the checkpoint before it: a record that survives a power cut follows
+every line the state saved had seen, and names a file that exists. What belongs to the
+process and not to the run -- the journal's writer, the human interface's approver and
+decider, the learner, the progress display, the clock, the job files read -- is pickled by
+name and given again by the resume (``load``).
 
 ``load`` takes the latest ``Checkpoint`` record of a journal and returns its run, or says
 why it cannot in one line (``FILE: warning: ...``): the file is missing, unreadable, not
@@ -244,8 +246,7 @@ class Checkpointer:
 
     def take(self) -> None:
         w, log = self.w, self.log
-        log.sync()  # the state saved is never ahead of the durable journal
-        lines = log.lines
+        lines = log.lines  # a record durable is after these lines: they are durable too
         name = checkpoint_name(log.path, lines)
         try:
             data = dumps(w, self.names(), {**self.extra(), "lines": lines})
