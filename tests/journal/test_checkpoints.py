@@ -165,3 +165,19 @@ def test_a_read_only_mapping_is_saved_and_rebuilt() -> None:
     back = checkpoint._Unpickler(io.BytesIO(f.getvalue()), {}).load()
     assert isinstance(back["actions"], types.MappingProxyType)
     assert dict(back["actions"]) == {"Grasp": 1}
+
+
+def test_checkpoint_records_change_nothing_runs_and_log_show(
+    fault_free: Finished, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``symbiont runs`` counts messages, not the journal's checkpoint records, and ``symbiont
+    log`` does not show them."""
+    events = read_events(fault_free.log)
+    records = sum(isinstance(m, Checkpoint) for m in events)
+    assert records >= 2
+    capsys.readouterr()
+    assert main(["runs", str(fault_free.log.parent)]) == 0
+    listed = capsys.readouterr().out
+    assert f" {len(events) - records} " in listed and f" {len(events)} " not in listed
+    assert main(["log", str(fault_free.log)]) == 0
+    assert "heckpoint" not in capsys.readouterr().out

@@ -255,7 +255,8 @@ def run_job(
         )  # fmt: skip
         w.scheduler.after(0.0, w.executive.start)
         checkpoints = None
-        if log is not None and explorer is None and checkpointable(w):
+        # not with a human interface attached to the bus (the page's): it is the process's
+        if log is not None and explorer is None and attach is None and checkpointable(w):
             names = outside_of(w, log, watch, decider, learner)
             checkpoints = Checkpointer(w, log, lambda: names, lambda: learned_by(learner, run_id))
         drive(w, interrupts or Interrupts(), log.write if log else None, checkpoints)
