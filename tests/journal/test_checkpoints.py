@@ -7,9 +7,11 @@ count, never the time."""
 
 from __future__ import annotations
 
+import hashlib
 import re
 from pathlib import Path
 
+import msgspec
 import pytest
 from journal_support import (
     DROP_LEVER,
@@ -21,7 +23,13 @@ from journal_support import (
 )
 
 from symbiont.bus.log import read_events
-from symbiont.bus.messages import Checkpoint, FaultInjected, PlanRevised, WorldModelUpdated
+from symbiont.bus.messages import (
+    Checkpoint,
+    FaultInjected,
+    PlanRevised,
+    WorldModelUpdated,
+    to_json,
+)
 from symbiont.execution.checkpoint import MIN_LINES, checkpoints_of
 from symbiont.interface.cli import main
 
@@ -112,6 +120,29 @@ def test_a_damaged_checkpoint_warns_and_replays_the_whole_journal(
     assert _REPLAYED.search(out) is None
     check_resumed(log, fault_free)
     assert same_lines(log.read_bytes().splitlines(keepends=True)[k:], intact[k:])
+
+
+def test_a_checkpoint_that_loads_but_does_not_replay_falls_back_to_the_whole_journal(
+    fault_free: Finished, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An earlier point's state under a later record, rewritten to match it: it loads,
+    and its run parts from the journal's tail; the resume says so and replays whole."""
+    (first, _), (line, record) = _records(fault_free)[:2]
+    k = line + 30
+    log = killed_at(fault_free, k, tmp_path / "k")
+    other = next(p for n, p in fault_free.checkpoints if n + 1 == first).read_bytes()
+    (log.parent / record.file).write_bytes(other)
+    lines = log.read_bytes().splitlines(keepends=True)
+    forged = msgspec.structs.replace(
+        record, sha256=hashlib.sha256(other).hexdigest(), lines=first - 1
+    )
+    lines[line - 1] = (to_json(forged) + "\n").encode()
+    log.write_bytes(b"".join(lines))
+    out, err = _resume(log, capsys)
+    assert err.count("\n") == 1 and "does not replay" in err, err
+    assert err.startswith(f"{log.parent / record.file}: warning: ")
+    assert _REPLAYED.search(out) is None
+    check_resumed(log, fault_free)
 
 
 def test_a_checkpoint_others_may_write_is_not_loaded(

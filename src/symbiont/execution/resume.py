@@ -210,51 +210,21 @@ def resume_job(
         journal.path, len(journal.events), journal.size, sync, crash_after=crash_after
     )
     replayer = _Replayer(journal, live, exact_time=not _realtime_run(header))
-    clock = ReplayClock()
-    approver = _approver(replayer, setup.approver)
-    loaded = None
+    tell = warn or _untold
     try:
-        if _may_checkpoint(setup, header):
-            loaded, why = load(journal, _objects(setup, replayer, clock, approver, watch))
-            if loaded is not None and (gap := _relearn(loaded, setup)):
-                why = f"{journal.path.parent / loaded.record.file}: warning: {gap}; replaying"
-                why += " the whole journal"
-                loaded, clock = None, ReplayClock()
-                approver = _approver(replayer, setup.approver)
-            if why and warn is not None:
-                warn(why)
-        elif latest(journal.events) is not None and warn is not None:
-            warn(f"{journal.path}: warning: the job files changed (--force): its checkpoints"
-                 " are not used; replaying the whole journal")  # fmt: skip
-        if loaded is not None:
-            w = loaded.wiring
-            replayer.i = loaded.index + 1
-            _rejoin(w, replayer, setup, watch)
-        else:
-            sinks = [s for s in (replayer, watch) if s is not None]
-            human = JournalDecider(replayer, _live_decider(setup), setup.decider is not None)
-            w = wire(
-                setup.job, setup.resources, policy=setup.policy, planner=setup.planner,
-                seed=setup.seed, clock=clock, approver=approver, sinks=sinks,
-                limits=setup.limits, monitoring=setup.monitoring, decider=human,
-                learner=setup.learner, explorer=setup.explorer, truth=setup.truth,
-                run_id=header.run_id, header=header,
-                decided_by="human" if setup.decider is not None else "script",
-            )  # fmt: skip
-            human.wiring = w
-            w.scheduler.after(0.0, w.executive.start)
+        w, clock, approver, loaded = _rebuild(journal, setup, replayer, watch, tell)
         start = replayer.i
-        while True:
-            marker = _replay(w, replayer)
-            if marker is None:
-                break
-            if isinstance(marker, RunInterrupted):
-                replayer.i += 1  # written beside the bus, not sent on it
-                if marker.subtask_id and w.executive.in_flight is not None:
-                    interrupt_subtask(w, w.executive.in_flight, f"interrupted by {marker.signal}")
-                    w.bus.run_until_idle()  # as drive did: the resource has stopped
-            elif isinstance(marker, RunResumed):
-                _cross(w, marker.lines, marker.forced, interrupted=_interrupted_before(replayer))
+        try:
+            _replay_journal(w, replayer)
+        except EventLogError as e:
+            if loaded is None:
+                raise
+            tell(f"{journal.path.parent / loaded.record.file}: warning: the run from it does"
+                 f" not replay ({e.message}); replaying the whole journal")  # fmt: skip
+            replayer.i = 0
+            w, clock, approver, loaded = _rebuild(journal, setup, replayer, watch, tell, False)
+            start = 0
+            _replay_journal(w, replayer)
         if not replayer.exact_time:  # a real-time run: its clock had gone on as the wall's
             clock.advance_to(max(clock.now(), journal.events[-1].time_s))
         clock.go_live(setup.realtime)
@@ -274,6 +244,68 @@ def resume_job(
         replayed=len(journal.events) - start,
         checkpoint=loaded.record.file if loaded is not None else "",
     )
+
+
+def _rebuild(
+    journal: JournalContents,
+    setup: ResumeSetup,
+    replayer: _Replayer,
+    watch: Callable[[Message], None] | None,
+    warn: Callable[[str], None],
+    checkpoint: bool = True,
+) -> tuple[Wiring, ReplayClock, Approver, Loaded | None]:
+    """The run at its latest checkpoint that loads (the replayer moved past its record), or
+    wired afresh to replay from the start."""
+    header = journal.events[0]
+    assert isinstance(header, RunStarted)
+    clock = ReplayClock()
+    approver = _approver(replayer, setup.approver)
+    loaded = None
+    if checkpoint and _may_checkpoint(setup, header):
+        loaded, why = load(journal, _objects(setup, replayer, clock, approver, watch))
+        if loaded is not None and (gap := _relearn(loaded, setup)):
+            why = f"{journal.path.parent / loaded.record.file}: warning: {gap}; replaying"
+            why += " the whole journal"
+            loaded, clock = None, ReplayClock()
+            approver = _approver(replayer, setup.approver)
+        if why:
+            warn(why)
+    elif checkpoint and latest(journal.events) is not None:
+        warn(f"{journal.path}: warning: the job files changed (--force): its checkpoints"
+             " are not used; replaying the whole journal")  # fmt: skip
+    if loaded is not None:
+        w = loaded.wiring
+        replayer.i = loaded.index + 1
+        _rejoin(w, replayer, setup, watch)
+        return w, clock, approver, loaded
+    sinks = [s for s in (replayer, watch) if s is not None]
+    human = JournalDecider(replayer, _live_decider(setup), setup.decider is not None)
+    w = wire(
+        setup.job, setup.resources, policy=setup.policy, planner=setup.planner,
+        seed=setup.seed, clock=clock, approver=approver, sinks=sinks,
+        limits=setup.limits, monitoring=setup.monitoring, decider=human,
+        learner=setup.learner, explorer=setup.explorer, truth=setup.truth,
+        run_id=header.run_id, header=header,
+        decided_by="human" if setup.decider is not None else "script",
+    )  # fmt: skip
+    human.wiring = w
+    w.scheduler.after(0.0, w.executive.start)
+    return w, clock, approver, None
+
+
+def _replay_journal(w: Wiring, replayer: _Replayer) -> None:
+    """Replay to the journal's end, crossing the earlier stops it records."""
+    while True:
+        marker = _replay(w, replayer)
+        if marker is None:
+            return
+        if isinstance(marker, RunInterrupted):
+            replayer.i += 1  # written beside the bus, not sent on it
+            if marker.subtask_id and w.executive.in_flight is not None:
+                interrupt_subtask(w, w.executive.in_flight, f"interrupted by {marker.signal}")
+                w.bus.run_until_idle()  # as drive did: the resource has stopped
+        elif isinstance(marker, RunResumed):
+            _cross(w, marker.lines, marker.forced, interrupted=_interrupted_before(replayer))
 
 
 def _may_checkpoint(setup: ResumeSetup, header: RunStarted) -> bool:
@@ -314,6 +346,10 @@ def _relearn(loaded: Loaded, setup: ResumeSetup) -> str:
     for o in setup.observed[:learned]:
         setup.learner.observe(o)
     return ""
+
+
+def _untold(line: str) -> None:
+    """Where warnings go when the caller wants none."""
 
 
 def _unwatched(m: Message) -> None:
