@@ -42,6 +42,7 @@ from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.prune import prune
 from symbiont.planning.steps import (
+    OperatorUse,
     PlanStep,
     UninstantiableError,
     instantiate,
@@ -261,6 +262,9 @@ def _reachable_steps(
     skipped: dict[str, None] = {}
     needs = [{p.name for p in u.op.preconditions} for u in uses]
     lifted = {u.op.index: use_of(u.op, {}) for u in uses}
+    variables_of = {u.op.index: u.op.variables() for u in uses}
+    fast = {i: _groundable(use) for i, use in lifted.items()}
+    match_ground = unifier.match_ground
     changed: set[str] | None = None  # None: the first round, every use
     while True:
         grown: set[str] = set()
@@ -268,24 +272,23 @@ def _reachable_steps(
             if changed is not None and not (names & changed):
                 continue
             op = u.op
-            variables = op.variables()
-            for binding in _instances(u, reach, unifier, terms, problem):
+            variables = variables_of[op.index]
+            for binding in _instances(u, variables, reach, unifier, terms, problem):
                 key = (op.index, tuple(binding[v] for v in variables))
                 if key in seen:
                     continue
-                if (
-                    unifier.match_ground(
-                        u.pattern, resolve_condition(op.add_list[u.add], binding), {}
-                    )
-                    is None
-                ):
+                added = op.add_list[u.add]
+                if match_ground(u.pattern, _fill(added, binding), {}) is None:
                     continue  # another use's instance, or none
                 seen.add(key)
-                try:
-                    step, _ = instantiate(lifted[op.index], binding, problem.types)
-                except UninstantiableError as e:
-                    skipped.setdefault(str(e))
-                    continue
+                if fast[op.index]:
+                    step = _step(lifted[op.index], binding)
+                else:
+                    try:
+                        step, _ = instantiate(lifted[op.index], binding, problem.types)
+                    except UninstantiableError as e:
+                        skipped.setdefault(str(e))
+                        continue
                 steps.append(step)
                 for a in step.add_list:
                     if reach.add(a):
@@ -300,15 +303,45 @@ def _reachable_steps(
         changed = grown
 
 
+def _groundable(use: OperatorUse) -> bool:
+    """True when a full binding of the rule's variables grounds ``use`` (``_step``): no ``-``
+    in its header or ADD list, which ``instantiate`` refuses."""
+    return all(Wildcard.ANY not in c.args for c in (use.header, *use.add_list))
+
+
+def _fill(c: Condition, binding: dict[Variable, Param]) -> Condition:
+    """``c`` under a binding of every one of its variables to a constant (2.3.7)."""
+    args = c.args
+    for a in args:
+        if type(a) is VarRef:
+            return Condition(
+                c.name,
+                tuple(f"{binding[x.variable]}{x.suffix}" if type(x) is VarRef else x for x in args),
+            )
+    return c
+
+
+def _step(use: OperatorUse, binding: dict[Variable, Param]) -> PlanStep:
+    """``instantiate``'s step when ``binding`` gives every variable a constant: the same
+    conditions, substituted directly (grounding's hot loop, issue 9)."""
+    return PlanStep(
+        use.operator,
+        _fill(use.header, binding),
+        tuple(_fill(c, binding) for c in use.preconditions),
+        tuple(_fill(c, binding) for c in use.add_list),
+        tuple(_fill(c, binding) for c in use.delete_list),
+    )
+
+
 def _instances(
     use: _Use,
+    variables: tuple[Variable, ...],
     reach: WorldModel,
     unifier: Unifier,
     terms: Universe,
     problem: PlanningProblem,
 ) -> Iterator[dict[Variable, Param]]:
     """Full bindings of ``use`` over the universe under which every precondition is reached."""
-    variables = use.op.variables()
     for binding in _join(use.op.preconditions, 0, reach, unifier, dict(use.fixed), terms.terms):
         free = [v for v in variables if v not in binding]
         if not free:

@@ -32,7 +32,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 
 from symbiont.planning.grounding import (
     OUTSIDE,
@@ -272,6 +272,71 @@ def astar(
     return Outcome(None, "the search space is exhausted")
 
 
+BLIND_CAP = 256
+"""States a stage's uniform-cost search may expand before A* with LM-cut takes over."""
+BLIND_ACTIONS = 64
+"""Foci with more actions than this go to A* with LM-cut directly."""
+
+
+def _mask(atoms: Iterable[int]) -> int:
+    m = 0
+    for q in atoms:
+        m |= 1 << q
+    return m
+
+
+def uniform_cost(
+    actions: Sequence[GroundAction], init: State, goal: Goal, budget: Budget, cap: int
+) -> Outcome | None:
+    """Uniform-cost (blind) search: a plan of least cost, or ``None`` after ``cap`` expansions.
+
+    For a small projected focus (``_project``): states are bit masks over its few atoms, and
+    every action is tried in every state. A Cranfield stage's focus has about 30 reachable
+    states: expanding them all costs less than LM-cut's first few evaluations (issue 9), and
+    the plan is as cheap as A*'s.
+    """
+    pre = [_mask(a.pre) for a in actions]
+    add = [_mask(a.add) for a in actions]
+    keep = [~_mask(a.delete) for a in actions]
+    cost = [a.cost for a in actions]
+    goals = [_mask(alternative) for alternative in goal]
+    numbered = range(len(actions))
+    start = _mask(init)
+    parents: dict[int, tuple[int, int]] = {start: (-1, -1)}
+    g_best: dict[int, float] = {start: 0.0}
+    counter = itertools.count()
+    open_list = [(0.0, 0, start)]
+    closed: set[int] = set()
+    push, pop = heapq.heappush, heapq.heappop
+    while open_list:
+        g, _, s = pop(open_list)
+        if s in closed:
+            continue
+        if any(m & s == m for m in goals):
+            path: list[int] = []
+            while True:
+                s, a = parents[s]
+                if a < 0:
+                    return Outcome(tuple(reversed(path)))
+                path.append(a)
+        if len(closed) >= cap:
+            return None
+        closed.add(s)
+        budget.expanded += 1
+        reason = budget.exceeded()
+        if reason:
+            return Outcome(None, reason, limit=True)
+        for a in numbered:
+            if pre[a] & s == pre[a]:
+                t = (s & keep[a]) | add[a]
+                ng = g + cost[a]
+                if t not in closed and ng < g_best.get(t, INF):
+                    g_best[t] = ng
+                    parents[t] = (s, a)
+                    push(open_list, (ng, next(counter), t))
+    return Outcome(None, "the search space is exhausted")
+
+
 def _task_goal(task: GroundTask) -> Goal:
     return tuple(frozenset((g,)) for g in task.goal)
 
@@ -468,6 +533,10 @@ def _focused_search(
     focus, not of the task (Cranfield-N: seven actions, not 7N).
     """
     actions, n, state, goal, guide = _project(actions, state, goal, guide)
+    if len(actions) <= BLIND_ACTIONS:
+        exact = uniform_cost(actions, state, goal, budget, BLIND_CAP)
+        if exact is not None:
+            return exact
     local = Budget(Limits(cap, budget.limits.max_depth, budget.limits.max_seconds), budget.start)
     outcome = astar(actions, n, state, goal, local, guide=guide)
     budget.expanded += local.expanded
