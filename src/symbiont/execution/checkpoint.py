@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copyreg
 import functools
+import gc
 import hashlib
 import io
 import os
@@ -214,7 +215,13 @@ def dumps(w: Wiring, names: Mapping[str, object], extra: Mapping[str, Any]) -> b
     """The run ``w`` pickled, the objects of ``names`` by their names."""
     f = io.BytesIO()
     by_id = {id(o): name for name, o in names.items()}
-    _Pickler(f, by_id).dump((_FORMAT, w.clock.now(), dict(extra), w))
+    collecting = gc.isenabled()
+    gc.disable()  # pickling creates no cycles; a collection over a large run's heap is slow
+    try:
+        _Pickler(f, by_id).dump((_FORMAT, w.clock.now(), dict(extra), w))
+    finally:
+        if collecting:
+            gc.enable()
     return f.getvalue()
 
 
@@ -339,7 +346,13 @@ def load(journal: JournalContents, objects: Mapping[str, object]) -> tuple[Loade
                 f"{path}: warning: its SHA-256 is not the journal's record of it"
                 "; replaying the whole journal",
             )
-        form, now, extra, w = _Unpickler(io.BytesIO(data), objects).load()
+        collecting = gc.isenabled()
+        gc.disable()  # as in ``dumps``: millions of new objects, no cycle among them to free
+        try:
+            form, now, extra, w = _Unpickler(io.BytesIO(data), objects).load()
+        finally:
+            if collecting:
+                gc.enable()
     except Exception as e:  # noqa: BLE001 -- any failure to load: the slow way, correct
         return (
             None,
