@@ -171,9 +171,9 @@ def ground(
     terms = universe(problem)
     unifier = Unifier(problem.types)
     uses = _relevant_uses(problem, terms, unifier, max_atoms)
-    steps, skipped = _reachable_steps(problem, uses, terms, unifier, max_atoms)
-    steps = _reachable(steps, problem.state)
-    task = _number(problem, steps, tuple(skipped), costs or {}, terms)
+    steps, skipped, reach = _reachable_steps(problem, uses, terms, unifier, max_atoms)
+    # every step is made when its preconditions are reached (``_join``): all are reachable
+    task = _number(problem, steps, reach, tuple(skipped), costs or {}, terms)
     return prune(task) if pruned else task
 
 
@@ -221,6 +221,7 @@ def _relevant_uses(
     queue = [goal]
     uses: dict[tuple[int, int, Condition], _Use] = {}
     by_name = problem.rules.by_added_name
+    variables_of: dict[int, tuple[Variable, ...]] = {}
     while queue:
         g = queue.pop()
         for op, add in by_name.get(g.name, ()):
@@ -228,7 +229,12 @@ def _relevant_uses(
             if bound is None:
                 continue
             fixed: dict[Variable, str] = {}
-            for v in op.variables():
+            variables = variables_of.get(op.index)
+            if variables is None:
+                variables = variables_of[op.index] = op.variables()
+            for v in variables:
+                if v not in bound:
+                    continue
                 value = resolve(VarRef(v), bound)
                 if type(value) is str:
                     fixed[v] = value
@@ -254,21 +260,25 @@ def _reachable_steps(
     terms: Universe,
     unifier: Unifier,
     max_atoms: int,
-) -> tuple[list[PlanStep], dict[str, None]]:
-    """Forward, delete-relaxed: the instances of relevant uses whose preconditions are reached."""
+) -> tuple[list[PlanStep], dict[str, None], WorldModel]:
+    """Forward, delete-relaxed: the instances of relevant uses whose preconditions are reached,
+    and the conditions reached (the state and what the steps add)."""
     reach = WorldModel(problem.state)
     steps: list[PlanStep] = []
     seen: set[tuple[int, tuple[Param, ...]]] = set()
     skipped: dict[str, None] = {}
     needs = [{p.name for p in u.op.preconditions} for u in uses]
-    lifted = {u.op.index: use_of(u.op, {}) for u in uses}
-    variables_of = {u.op.index: u.op.variables() for u in uses}
+    ops = {u.op.index: u.op for u in uses}
+    lifted = {i: use_of(op, {}) for i, op in ops.items()}
+    variables_of = {i: op.variables() for i, op in ops.items()}
     fast = {i: _groundable(use) for i, use in lifted.items()}
     match_ground = unifier.match_ground
+    # a use whose pattern is distinct untyped variables (Found(*_0)) has every instance
+    general = [_general(u.pattern) for u in uses]
     changed: set[str] | None = None  # None: the first round, every use
     while True:
         grown: set[str] = set()
-        for u, names in zip(uses, needs, strict=True):
+        for u, names, anything in zip(uses, needs, general, strict=True):
             if changed is not None and not (names & changed):
                 continue
             op = u.op
@@ -278,7 +288,7 @@ def _reachable_steps(
                 if key in seen:
                     continue
                 added = op.add_list[u.add]
-                if match_ground(u.pattern, _fill(added, binding), {}) is None:
+                if not anything and match_ground(u.pattern, _fill(added, binding), {}) is None:
                     continue  # another use's instance, or none
                 seen.add(key)
                 if fast[op.index]:
@@ -299,8 +309,17 @@ def _reachable_steps(
                         f" and actions (at {step.name})"
                     )
         if not grown:
-            return steps, skipped
+            return steps, skipped, reach
         changed = grown
+
+
+def _general(pattern: Condition) -> bool:
+    """True when ``pattern``'s parameters are distinct ``*`` variables with no text after them:
+    it matches every condition of its name and arity."""
+    refs = [
+        a for a in pattern.args if type(a) is VarRef and not a.suffix and a.variable.type is None
+    ]
+    return len(refs) == len(pattern.args) == len({a.variable for a in refs})
 
 
 def _groundable(use: OperatorUse) -> bool:
@@ -316,7 +335,9 @@ def _fill(c: Condition, binding: dict[Variable, Param]) -> Condition:
         if type(a) is VarRef:
             return Condition(
                 c.name,
-                tuple(f"{binding[x.variable]}{x.suffix}" if type(x) is VarRef else x for x in args),
+                tuple(
+                    [f"{binding[x.variable]}{x.suffix}" if type(x) is VarRef else x for x in args]
+                ),
             )
     return c
 
@@ -372,44 +393,6 @@ def _join(
             yield from _join(preconditions, i + 1, reach, unifier, {**binding, **extra}, terms)
 
 
-def _reachable(steps: list[PlanStep], state: Sequence[Condition]) -> list[PlanStep]:
-    """The steps whose preconditions are reachable from ``state``, delete-relaxed."""
-    reached = WorldModel(state)
-    waiting: dict[Condition, list[int]] = {}
-    missing = []
-    ready = []
-    for i, s in enumerate(steps):
-        need = [p for p in s.preconditions if not _holds_relaxed(p, reached)]
-        missing.append(len(need))
-        for p in need:
-            waiting.setdefault(p, []).append(i)
-        if not need:
-            ready.append(i)
-    patterns = [p for p in waiting if Wildcard.ANY in p.args]
-    kept: list[int] = []
-    while ready:
-        i = ready.pop()
-        kept.append(i)
-        for a in steps[i].add_list:
-            if not reached.add(a):
-                continue
-            woken = list(waiting.pop(a, ()))
-            for p in patterns:
-                if p in waiting and matches_pattern(p, a):
-                    woken += waiting.pop(p)
-            for j in woken:
-                missing[j] -= 1
-                if missing[j] == 0:
-                    ready.append(j)
-    return [steps[i] for i in sorted(kept)]
-
-
-def _holds_relaxed(p: Condition, reached: WorldModel) -> bool:
-    if Wildcard.ANY not in p.args:
-        return p in reached
-    return any(matches_pattern(p, c) for c in reached.candidates(p.name, p.args))
-
-
 def _witnesses(
     p: Condition, reachable: WorldModel, cache: dict[Condition, list[Condition]]
 ) -> list[Condition]:
@@ -454,15 +437,14 @@ def _needed(
 def _number(
     problem: PlanningProblem,
     steps: list[PlanStep],
+    reachable: WorldModel,
     skipped: tuple[str, ...],
     costs: dict[str, float],
     terms: Universe,
 ) -> GroundTask:
-    """Number the conditions some needed step needs (or the goal asks for), and the steps."""
-    reachable = WorldModel(problem.state)
-    for s in steps:
-        for a in s.add_list:
-            reachable.add(a)
+    """Number the conditions some needed step needs (or the goal asks for), and the steps.
+
+    ``reachable``: the state and every condition the steps add."""
     unifier = Unifier(problem.types)
     goal_atoms = list(
         dict.fromkeys(
@@ -474,7 +456,7 @@ def _number(
     steps, needed = _needed(steps, goal_atoms, reachable, witnesses)
     atoms = tuple(needed)
     index = {a: i for i, a in enumerate(atoms)}
-    tracked = WorldModel(atoms)
+    tracked: list[WorldModel] = []  # made at the first DELETE condition with '-'
     actions: list[GroundAction] = []
     deleted: dict[Condition, tuple[int, ...]] = {}
 
@@ -483,7 +465,9 @@ def _number(
         hit = deleted.get(d)
         if hit is None:
             if Wildcard.ANY in d.args:
-                found = tracked.candidates(d.name, d.args)
+                if not tracked:
+                    tracked.append(WorldModel(atoms))
+                found = tracked[0].candidates(d.name, d.args)
                 hit = tuple(index[c] for c in found if matches_pattern(d, c))
             else:
                 hit = (index[d],) if d in index else ()
