@@ -23,6 +23,7 @@ the user's own, its SHA-256 is not the record's, or it was written by another Sy
 from __future__ import annotations
 
 import copyreg
+import dataclasses
 import functools
 import gc
 import hashlib
@@ -173,6 +174,25 @@ def read_only(d: dict[Any, Any]) -> types.MappingProxyType[Any, Any]:
     return types.MappingProxyType(d)
 
 
+@functools.cache
+def dataclass_slots(cls: type) -> tuple[str, ...] | None:
+    """The fields of a ``@dataclass(slots=True)`` class whose state is dataclasses' own (its
+    ``__getstate__`` calls ``fields()`` for every instance: a third of a checkpoint's time),
+    or ``None``."""
+    getstate = cls.__dict__.get("__getstate__")
+    if getattr(getstate, "__qualname__", "") != "_dataclass_getstate":
+        return None
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
+def rebuilt(cls: type, values: tuple[Any, ...]) -> object:
+    """An instance of a slotted dataclass from its fields' values (``dataclass_slots``)."""
+    obj: object = object.__new__(cls)
+    for name, value in zip(dataclass_slots(cls) or (), values, strict=True):
+        object.__setattr__(obj, name, value)
+    return obj
+
+
 def outside_object(name: str) -> object:
     """Stands, in a checkpoint, for an object of the process (``_Unpickler`` gives it)."""
     raise pickle.UnpicklingError(f"{name!r} belongs to the process that resumes")
@@ -189,10 +209,19 @@ class _Pickler(pickle.Pickler):
     def __init__(self, file: io.BytesIO, names: dict[int, str]) -> None:
         super().__init__(file, protocol=5)
         self._names = names
+        self._fields: dict[type, tuple[str, ...] | None] = {}
 
     def reducer_override(self, obj: object) -> Any:
         name = self._names.get(id(obj))
-        return NotImplemented if name is None else (outside_object, (name,))
+        if name is not None:
+            return outside_object, (name,)
+        cls = type(obj)
+        fields = self._fields.get(cls, ())
+        if fields == ():
+            fields = self._fields[cls] = dataclass_slots(cls)  # type: ignore[arg-type]
+        if fields is None:
+            return NotImplemented
+        return rebuilt, (cls, tuple([getattr(obj, f) for f in fields]))
 
 
 class _Unpickler(pickle.Unpickler):
