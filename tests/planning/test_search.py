@@ -7,10 +7,16 @@ from pathlib import Path
 import pytest
 
 from symbiont.job import load_job, read_job_file
-from symbiont.planning.grounding import ground
+from symbiont.planning.grounding import GroundAction, ground
 from symbiont.planning.heuristics import RelaxedTask, h_add, h_ff, h_lmcut, h_max
 from symbiont.planning.problem import Limits, PlanStatus
-from symbiont.planning.search import OptimalPlanner, SearchPlanner
+from symbiont.planning.search import (
+    Budget,
+    OptimalPlanner,
+    SearchPlanner,
+    astar,
+    uniform_cost,
+)
 from symbiont.planning.validate import validate_plan
 
 from conftest import CRANFIELD_SEED, EXAMPLES, ProblemFactory, load_example
@@ -141,3 +147,21 @@ def test_limits_stop_search_with_a_reason() -> None:
     assert result.status is PlanStatus.LIMIT and "3 expansions" in result.reason
     result = OptimalPlanner().plan(job.problem, Limits(max_seconds=0.2))
     assert result.status is PlanStatus.LIMIT and "0.2 s" in result.reason
+
+
+def test_uniform_cost_finds_the_cheapest_plan_of_a_focus() -> None:
+    """The stages' blind search (issue 9): least cost, not fewest steps; a cap gives up."""
+    step = SearchPlanner().plan(load_example("cranfield").problem).steps[0]
+    # atoms 0 (start), 1, 2 (goal): 0 -> 2 directly costs 5, through 1 costs 1 + 1
+    actions = [
+        GroundAction(step, (0,), (2,), (0,), 5.0),
+        GroundAction(step, (0,), (1,), (0,), 1.0),
+        GroundAction(step, (1,), (2,), (1,), 1.0),
+    ]
+    goal = (frozenset((2,)),)
+    found = uniform_cost(actions, frozenset((0,)), goal, Budget(Limits()), 256)
+    assert found is not None and found.path == (1, 2)
+    best = astar(actions, 3, frozenset((0,)), goal, Budget(Limits()))
+    assert best.path == found.path
+    assert uniform_cost(actions, frozenset((0,)), goal, Budget(Limits()), 1) is None
+    assert uniform_cost(actions[1:2], frozenset((0,)), goal, Budget(Limits()), 256).path is None

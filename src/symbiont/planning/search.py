@@ -12,7 +12,9 @@ where the goal stack commits:
    part, not the thousands that could move any part. A stage that fails in its focus widens it
    once; if it still fails, the agenda's order does not work for this task (achieving the next
    condition must undo an earlier one, as in blocksworld) and the stages are abandoned.
-3. **Greedy best-first search** within a stage: lazy GBFS with h_FF and preferred operators, as
+3. **Within a stage**, a least-cost plan of the focus: uniform-cost search when the focus is
+   small (``uniform_cost``, up to ``BLIND_CAP`` expansions), else A* with LM-cut; greedy
+   best-first search when that grows large: lazy GBFS with h_FF and preferred operators, as
    Fast Downward's ``lazy_greedy([ff], preferred=[ff])`` -- a state is evaluated when expanded,
    its successors wait under its value in two queues (preferred operators and the rest), the
    queues alternate and the preferred one is boosted after progress.
