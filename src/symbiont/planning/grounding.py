@@ -389,7 +389,9 @@ def _join(
         yield binding
         return
     for extra in matches(reach, preconditions[i], unifier, binding):
-        if all(v in terms for v in extra.values() if type(v) is str):
+        if not extra:  # a ground precondition that holds
+            yield from _join(preconditions, i + 1, reach, unifier, binding, terms)
+        elif all(v in terms for v in extra.values() if type(v) is str):
             yield from _join(preconditions, i + 1, reach, unifier, {**binding, **extra}, terms)
 
 
