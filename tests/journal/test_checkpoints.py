@@ -18,6 +18,7 @@ from journal_support import (
     Finished,
     check_resumed,
     killed_at,
+    run_args,
     run_whole,
     same_lines,
 )
@@ -83,8 +84,16 @@ def test_a_kill_after_a_checkpoint_replays_only_the_tail(
     assert (int(found[1]), int(found[2]), found[3]) == (k - line, k, record.file)
     assert "warning" not in err
     check_resumed(log, fault_free)
-    # the resumed run goes on checkpointing; only its latest file is left
-    assert len(checkpoints_of(log)) == 1
+    # the resumed run went on checkpointing, and once the job completed removed its last
+    assert any(isinstance(m, Checkpoint) for m in read_events(log)[k:])
+    assert not checkpoints_of(log)
+
+
+def test_a_completed_run_leaves_no_checkpoint_file(tmp_path: Path) -> None:
+    assert main(run_args(tmp_path)) == 0
+    (log,) = tmp_path.glob("*.jsonl")
+    assert sum(isinstance(m, Checkpoint) for m in read_events(log)) >= 2
+    assert not checkpoints_of(log)
 
 
 def _full_resume(

@@ -315,6 +315,13 @@ class Checkpointer:
                 if p.name != name:
                     p.unlink(missing_ok=True)
 
+    def ended(self) -> None:
+        """The job completed or was aborted: its journal resumes no more, so its checkpoint
+        goes (an interrupted or crashed run keeps it)."""
+        if self.w.recorder.end is not None and not self.keep:
+            for p in checkpoints_of(self.log.path):
+                p.unlink(missing_ok=True)
+
 
 def _pending(w: Wiring) -> bool:
     bus = w.bus

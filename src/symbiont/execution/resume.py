@@ -236,6 +236,8 @@ def resume_job(
                 w, live, lambda: names, lambda: learned_by(setup.learner, header.run_id)
             )
         drive(w, interrupts or Interrupts(), live.write, checkpoints)
+        if checkpoints is not None:
+            checkpoints.ended()
     finally:
         live.close()
     summary = summarize(w, journal.path)

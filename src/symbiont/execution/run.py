@@ -260,6 +260,8 @@ def run_job(
             names = outside_of(w, log, watch, decider, learner)
             checkpoints = Checkpointer(w, log, lambda: names, lambda: learned_by(learner, run_id))
         drive(w, interrupts or Interrupts(), log.write if log else None, checkpoints)
+        if checkpoints is not None:
+            checkpoints.ended()
     finally:
         if log is not None:
             log.close()
