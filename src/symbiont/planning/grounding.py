@@ -47,7 +47,6 @@ from symbiont.planning.steps import (
     UninstantiableError,
     instantiate,
     matches_pattern,
-    use_of,
 )
 from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.world import WorldModel, matches
@@ -269,7 +268,7 @@ def _reachable_steps(
     skipped: dict[str, None] = {}
     needs = [{p.name for p in u.op.preconditions} for u in uses]
     ops = {u.op.index: u.op for u in uses}
-    lifted = {i: use_of(op, {}) for i, op in ops.items()}
+    lifted = {i: _interned(op) for i, op in ops.items()}
     variables_of = {i: op.variables() for i, op in ops.items()}
     fast = {i: _groundable(use) for i, use in lifted.items()}
     match_ground = unifier.match_ground
@@ -283,7 +282,8 @@ def _reachable_steps(
                 continue
             op = u.op
             variables = variables_of[op.index]
-            for binding in _instances(u, variables, reach, unifier, terms, problem):
+            pre = lifted[op.index].preconditions
+            for binding in _instances(u, variables, pre, reach, unifier, terms, problem):
                 key = (op.index, tuple(binding[v] for v in variables))
                 if key in seen:
                     continue
@@ -354,16 +354,38 @@ def _step(use: OperatorUse, binding: dict[Variable, Param]) -> PlanStep:
     )
 
 
+def _interned(op: Operator) -> OperatorUse:
+    """``op``'s lists with one ``Variable`` object per variable, those of ``op.variables()``:
+    each occurrence is parsed apart, and a binding looked up with an equal but other object
+    costs a comparison (grounding's hot loop, issue 9)."""
+    canon = {v: v for v in op.variables()}
+
+    def one(c: Condition) -> Condition:
+        if all(type(a) is not VarRef for a in c.args):
+            return c
+        args = [VarRef(canon[a.variable], a.suffix) if type(a) is VarRef else a for a in c.args]
+        return Condition(c.name, tuple(args))
+
+    return OperatorUse(
+        op,
+        one(op.header),
+        tuple(map(one, op.preconditions)),
+        tuple(map(one, op.add_list)),
+        tuple(map(one, op.delete_list)),
+    )
+
+
 def _instances(
     use: _Use,
     variables: tuple[Variable, ...],
+    preconditions: tuple[Condition, ...],
     reach: WorldModel,
     unifier: Unifier,
     terms: Universe,
     problem: PlanningProblem,
 ) -> Iterator[dict[Variable, Param]]:
     """Full bindings of ``use`` over the universe under which every precondition is reached."""
-    for binding in _join(use.op.preconditions, 0, reach, unifier, dict(use.fixed), terms.terms):
+    for binding in _join(preconditions, 0, reach, unifier, dict(use.fixed), terms.terms):
         free = [v for v in variables if v not in binding]
         if not free:
             yield binding
