@@ -205,6 +205,7 @@ def resume_times(tmp: Path, sizes: list[int], repeats: int, full: bool) -> dict[
             "replayed_lines": resume(end),
             "resume": stats(timed(lambda e=end: resume(e), repeats)),  # type: ignore[misc]
             "worst_replayed_lines": resume(worst),
+            "worst_then_run_lines": len(lines) - worst,
             "worst_resume": stats(timed(lambda w=worst: resume(w), repeats)),  # type: ignore[misc]
         }
         if full:
@@ -249,7 +250,7 @@ def main() -> int:
     r = Table(title="symbiont resume, killed 3 messages before the end", title_justify="left")
     for col in (
         "N", "messages", "run s", "no ckpt s", "ckpts", "MB", "max MB",
-        "replayed", "resume s", "worst replayed", "worst s", "whole replay s",
+        "replayed", "resume s", "worst replayed", "then run", "worst s", "whole replay s",
     ):  # fmt: skip
         r.add_column(col, justify="right")
     for n, row in resumes.items():
@@ -265,6 +266,7 @@ def main() -> int:
             str(row["replayed_lines"]),
             f"{row['resume']['median_ms'] / 1000:.2f}",
             str(row["worst_replayed_lines"]),
+            str(row["worst_then_run_lines"]),
             f"{row['worst_resume']['median_ms'] / 1000:.2f}",
             f"{full['median_ms'] / 1000:.2f}" if full else "",
         )

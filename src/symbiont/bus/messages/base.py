@@ -35,6 +35,8 @@ def require(ok: bool, what: str) -> None:
 def check_seconds(owner: msgspec.Struct, name: str) -> None:
     """``owner.name`` is a finite number of seconds >= 0; stored as a float from now on."""
     value = getattr(owner, name)
+    if type(value) is float and 0 <= value < math.inf:  # the usual case, without the message
+        return
     require(
         isinstance(value, int | float)
         and not isinstance(value, bool)
@@ -66,6 +68,8 @@ class Message(
 
     def __post_init__(self) -> None:
         check_seconds(self, "time_s")
+        if type(self.sender) is str and self.sender:  # the usual case, without the message
+            return
         require(
             isinstance(self.sender, str) and self.sender != "",
             f"{type(self).__name__}.sender: expected a module name, found {self.sender!r}",
