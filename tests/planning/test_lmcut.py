@@ -7,9 +7,9 @@ from collections import deque
 
 import pytest
 
+from symbiont.planning.best_first import Successors
 from symbiont.planning.grounding import ground
 from symbiont.planning.heuristics import INF, RelaxedTask, h_lmcut, h_max
-from symbiont.planning.search import Successors
 
 from conftest import load_example
 

@@ -7,16 +7,11 @@ from pathlib import Path
 import pytest
 
 from symbiont.job import load_job, read_job_file
+from symbiont.planning.best_first import Budget, astar, uniform_cost
 from symbiont.planning.grounding import GroundAction, ground
 from symbiont.planning.heuristics import RelaxedTask, h_add, h_ff, h_lmcut, h_max
 from symbiont.planning.problem import Limits, PlanStatus
-from symbiont.planning.search import (
-    Budget,
-    OptimalPlanner,
-    SearchPlanner,
-    astar,
-    uniform_cost,
-)
+from symbiont.planning.search import OptimalPlanner, SearchPlanner
 from symbiont.planning.validate import validate_plan
 
 from conftest import CRANFIELD_SEED, EXAMPLES, ProblemFactory, load_example

@@ -3,9 +3,9 @@ the moments the budget says (here at every expansion, so nothing depends on the 
 
 from __future__ import annotations
 
+from symbiont.planning.best_first import Budget, astar
 from symbiont.planning.grounding import ground
 from symbiont.planning.problem import Limits, SearchProgress
-from symbiont.planning.search import Budget, astar
 
 from conftest import load_example
 

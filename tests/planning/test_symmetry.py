@@ -14,10 +14,11 @@ from hypothesis import strategies as st
 
 from symbiont.language.terms import ObjectTypes, RuleSet
 from symbiont.pddl.importer import read_pddl
+from symbiont.planning.best_first import Budget, Successors, astar
 from symbiont.planning.grounding import GroundTask, ground
 from symbiont.planning.heuristics import Goal
 from symbiont.planning.problem import Limits, PlanningProblem
-from symbiont.planning.search import Budget, OptimalPlanner, Successors, astar
+from symbiont.planning.search import OptimalPlanner
 from symbiont.planning.symmetry import Symmetry, find
 from symbiont.planning.validate import validate_plan
 
