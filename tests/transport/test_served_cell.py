@@ -82,7 +82,8 @@ def test_serve_lists_its_modules_and_refuses_bad_input_in_one_line(
     job = str(DROP.parents[1])
     assert main(["serve", "robot", job, "--scenario", str(DROP)]) == 2
     assert capsys.readouterr().err == (
-        "symbiont: --scenario is for serve cell (the cell injects the faults)\n"
+        "symbiont: --scenario is for serve cell (the faults it injects) and serve human (its"
+        " scripted answers)\n"
     )
     missing = tmp_path / "none.toml"
     assert main(["serve", "cell", job, "--scenario", str(missing)]) == 2

@@ -90,12 +90,15 @@ def test_with_every_module_served_the_run_is_the_executive_and_the_human(
     assert all("job completed" in out for out in outs), outs
 
 
-def test_the_run_that_follows_a_served_executive_is_the_in_process_run(tmp_path: Path) -> None:
+@pytest.mark.parametrize("scenario", ["fault-free", "drop-lever"])
+def test_the_run_that_follows_a_served_executive_is_the_in_process_run(
+    scenario: str, tmp_path: Path
+) -> None:
     """The executive owns the clock: served (``serve executive``), it is the clock's master
-    and the run's process follows it, with every other module in it. Fault-free only: with
-    the drop-lever scenario one run in about seventeen ended with another world model
-    (docs/decisions.md, "The executive in a process of its own")."""
-    chosen = Scenario()
+    and the run's process follows it, with every other module in it. The drop-lever run
+    once diverged before the modules the clock waits for included the run's header's list
+    (docs/decisions.md, "The executive in a process of its own"); 190 runs since, none."""
+    chosen = read_scenario(DROP) if scenario == "drop-lever" else Scenario()
     local = run_job(JOB, RESOURCES, seed=SEED, runs=tmp_path / "in", monitoring=monitoring(chosen))
     endpoint = free_endpoint()
     with ZenohBus("cranfield", listen=[endpoint]) as bus:
@@ -108,6 +111,8 @@ def test_the_run_that_follows_a_served_executive_is_the_in_process_run(tmp_path:
     mine, theirs = outcome(s), outcome(local)
     for key in (*AGREE, "times"):
         assert mine[key] == theirs[key], key
+    if scenario == "drop-lever":
+        assert [i.decision for i in s.incidents] == ["replan"]
     assert "executive: job completed at" in outs[0], outs
     assert s.log is not None
     events = read_events(s.log)

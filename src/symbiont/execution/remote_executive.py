@@ -134,7 +134,7 @@ def serve_executive(
     say: Callable[[str], None] = print,
 ) -> str:
     """The executive in a process of its own until the job ends (see the module docstring)."""
-    from symbiont.execution.wiring import bound
+    from symbiont.execution.wiring import bound, served_resources
 
     clock = VirtualClock()
     scheduler = Scheduler(clock, bus)
@@ -159,7 +159,7 @@ def serve_executive(
     def presence(module: str, alive: bool) -> None:
         if module in others:
             if alive:
-                executive.module_back(module, (module,))
+                executive.module_back(module, served_resources(module))
             else:
                 executive.module_lost(module)
 

@@ -7,7 +7,8 @@ token) and serves until the job ends.
 ``serve cell`` is the simulated cell (``symbiont.execution.cell_module``): the true world,
 the seeded draws and the fault injection. When the run starts (``RunStarted``) it plays every
 resource and the sensor suite that no other process announces -- the simulated human, and
-the robot and the sensors unless ``serve robot``/``serve sensors`` play them -- drawing what
+the robot and the sensors unless ``serve robot``/``serve sensors`` play them (a ``human``
+token is the human interface's, never the resource's) -- drawing what
 the run's own cell would (``cell_draws``), and performs the subtasks of the resources served
 elsewhere when they report them done. ``serve robot`` answers the ``Dispatch``es for its
 resource with ``SubtaskStarted`` and ``SubtaskCompleted`` (``SimulatedResource``), drawing
@@ -18,6 +19,11 @@ tells it: it asks for the whole state (``CellStateRequested``) once it hears the
 the start, or when it joins again after a restart -- and follows each ``CellChanged``. It
 pushes a ``SensorReading`` of every sensor every ``period_s`` of job time and whenever the
 world changes (sensors are pushed: ``symbiont.monitoring.intake``).
+
+``serve human`` is the human interface (issue 11, settled): it approves the allocation and
+answers the Automated Monitor's questions (``serve_human``) -- at its terminal, at the web
+page or by the scenario's script, as ``symbiont.interface.bus_commands`` chooses -- while the
+simulated human *resource* stays with the cell or the run's process.
 
 ``serve planner`` and ``serve allocator`` are the Job Planner and the DTA, answering their
 requests (``PlanRequested``; ``AllocationRequested``, ``AllocationOverridden``,
@@ -54,11 +60,18 @@ from symbiont.execution.cell_module import (
     WorldMirror,
     perform_subtask,
 )
-from symbiont.execution.modules import AllocatorModule, JobPlannerModule
+from symbiont.execution.modules import (
+    AllocatorModule,
+    Approver,
+    Decider,
+    HumanInterface,
+    JobPlannerModule,
+    approve_all,
+)
 from symbiont.execution.monitor import AutomatedMonitor, MonitorOptions
 from symbiont.execution.scenario import FaultInjector, Scenario
 from symbiont.execution.sync import ClockFollower
-from symbiont.execution.wiring import resource_seeds, who_else
+from symbiont.execution.wiring import HUMAN, resource_seeds, who_else
 from symbiont.job import Job
 from symbiont.monitoring.intake import LatestReadings
 from symbiont.monitoring.sensor_model import SensorModel
@@ -83,10 +96,12 @@ def cell_draws(
     return seeds, random.Random(rng.random()), random.Random(rng.random())
 
 
-def _follow(bus: ZenohBus) -> tuple[VirtualClock, Scheduler, list[Message]]:
-    """A clock that follows the executive's (its messages say what time it is), a scheduler
-    on it, and the list that the job's end is put in."""
-    clock = VirtualClock()
+def _follow(
+    bus: ZenohBus, clock: VirtualClock | None = None
+) -> tuple[VirtualClock, Scheduler, list[Message]]:
+    """A clock (``clock``, or a new one) that follows the executive's (its messages say what
+    time it is), a scheduler on it, and the list that the job's end is put in."""
+    clock = clock or VirtualClock()
     ended: list[Message] = []
 
     def follow(m: Message) -> None:
@@ -162,8 +177,8 @@ def serve_cell(
         started.append(m)
         run = {name for p in m.processes for name in p.modules}
         present = bus.announced()  # as the run saw them: a token may not have reached us yet
-        for r in resources:
-            if r.name not in present or r.name in run:
+        for r in resources:  # "human" announced is the human interface, never the resource
+            if r.name not in present or r.name in run or r.name == HUMAN:
                 played[r.name] = SimulatedResource(
                     r, bus, scheduler, random.Random(seeds[r.name]), perform
                 )
@@ -238,6 +253,31 @@ def serve_sensors(
 
     bus.subscribe(Message, hear)
     return _serve(bus, (name,), scheduler, ended, say, idle_rounds, join)
+
+
+def serve_human(
+    bus: ZenohBus,
+    approver: Approver = approve_all,
+    decider: Decider | None = None,
+    decided_by: str = "human",
+    *,
+    clock: VirtualClock | None = None,
+    attach: Callable[[ZenohBus], None] | None = None,
+    say: Say = _quiet,
+    idle_rounds: int | None = None,
+) -> str:
+    """The human interface (the Presenter/Interpreter, 3.3 and 3.2.1) in a process of its own
+    until the job ends: it answers ``ApprovalRequested`` with ``approver`` and the Automated
+    Monitor's ``HumanDecisionRequested`` with ``decider`` (``HumanInterface``), as
+    request/reply messages matched by correlation id. A person's answer is awaited on the
+    thread that drives the bus, never in a Zenoh callback; meanwhile the asking module waits
+    for the reply and the clock stands still. ``clock``: the one the interface reads (the
+    web page's); ``attach`` is given the bus first (the page sees every message)."""
+    clock, scheduler, ended = _follow(bus, clock)
+    if attach is not None:
+        attach(bus)
+    HumanInterface(bus, clock, approver, decider, decided_by)
+    return _serve(bus, (HUMAN,), scheduler, ended, say, idle_rounds)
 
 
 def serve_planner(

@@ -80,6 +80,10 @@ MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "senso
 themselves (``monitor`` too, when the Automated Monitor watches the run). The resources and
 the sensor suite are the cell's: with ``cell`` external they are where the cell is, unless
 named too (``symbiont.execution.serve_cell``)."""
+HUMAN = "human"
+"""The human interface's module name (``symbiont serve human``; issue 11, settled: "the
+simulated human resource belongs to ``serve cell``"). A resource of the job may have that
+name too; it is never the one elsewhere: the run's process or the cell plays it."""
 TIME_BOUND = 20.0
 """A run ends when its simulated time passes this many times the expected makespan."""
 
@@ -231,11 +235,13 @@ def wire(
     the first message sent. ``external`` names resources of the cell that run in processes
     of their own (``symbiont serve robot``) on a ``ZenohBus``: they are not simulated here,
     the clock waits for them (``symbiont.execution.sync``) and dispatching stops while one
-    is gone. ``people`` names the resources a person performs (``PersonResource``, each
-    passed to its function to be told Done or Failed); ``inbox`` is how what they say
-    reaches the run; ``attach`` is given the run's bus first (a human interface that
-    publishes on it). ``decided_by``: who the answers are said to come from (default: the
-    human with a ``decider``, else the scenario's ``script``)."""
+    is gone. ``human`` in ``external`` is the human interface (``symbiont serve human``): it
+    approves and decides there, so ``approver`` and ``decider`` are not used; the simulated
+    human resource stays here (or in the cell). ``people`` names the resources a person
+    performs (``PersonResource``, each passed to its function to be told Done or Failed);
+    ``inbox`` is how what they say reaches the run; ``attach`` is given the run's bus first
+    (a human interface that publishes on it). ``decided_by``: who the answers are said to
+    come from (default: the human with a ``decider``, else the scenario's ``script``)."""
     clock = clock or VirtualClock()
     watching = monitoring is not None and monitoring.watch
     bus = bus if bus is not None else InProcessBus()
@@ -245,6 +251,8 @@ def wire(
     remote_cell = "cell" in external  # the true world, the resources and the sensors elsewhere
     elsewhere = set(external) | ({"robot", "sensors"} if remote_cell else set())
     modules = tuple(m for m in hosted if m not in elsewhere)
+    interface = HUMAN not in external  # else approval and decisions are the served human's
+    elsewhere.discard(HUMAN)  # the simulated human is played here (or by the cell)
     announce = getattr(bus, "announce", None)
     if announce is not None:
         for module in modules:
@@ -263,7 +271,7 @@ def wire(
 
     def performed(m: SubtaskCompleted) -> None:
         """A subtask an external resource did: its effects happen in the true world here."""
-        if m.resource in external and m.outcome != "failure":
+        if m.resource in external and m.resource != HUMAN and m.outcome != "failure":
             dispatched = executive.in_flight
             if dispatched is not None and dispatched.subtask_id == m.subtask_id:
                 perform(dispatched)
@@ -295,7 +303,9 @@ def wire(
     answered_by = "human"
     if decider is None and monitoring is not None and monitoring.watch:
         decider, answered_by = ScriptedHuman(monitoring.scenario), "script"
-    human = HumanInterface(bus, clock, approver, decider, decided_by or answered_by)
+    human = None
+    if interface:
+        human = HumanInterface(bus, clock, approver, decider, decided_by or answered_by)
     settings = ExecutiveOptions(planner, policy, resources.handover_s, watching, resources.names)
     if led:
         from symbiont.execution.remote_executive import ExecutiveView
@@ -369,7 +379,7 @@ def wire(
         def presence(module: str, alive: bool) -> None:
             if module in external:
                 if alive:
-                    executive.module_back(module, (module,))
+                    executive.module_back(module, served_resources(module))
                 else:
                     executive.module_lost(module)
 
@@ -465,6 +475,12 @@ def _same_resources(truth: Resources, resources: Resources) -> None:
             f"expected the resources of {resources.source} ({', '.join(resources.names)}),"
             f" found {', '.join(truth.names)}",
         )  # fmt: skip
+
+
+def served_resources(module: str) -> tuple[str, ...]:
+    """The resources a module served elsewhere performs: its own name's, unless it is the
+    human interface (which performs none; the simulated human is not where it is)."""
+    return () if module == HUMAN else (module,)
 
 
 def resource_seeds(cell: Iterable[Resource], rng: random.Random) -> dict[str, float]:

@@ -2,6 +2,8 @@
 
     symbiont schema [-o FILE]
     symbiont serve MODULE JOB --bus zenoh [--connect ENDPOINT] [--cell NAME] [--seed N]
+    symbiont serve human JOB --bus zenoh [--decide {ask,script,web}] [--approve]
+                         [--scenario F] [--web [--host H] [--port N] [--token T]]
 
 Prints the schema that ``docs/messages.schema.json`` holds: what a robot or sensor driver
 written in any language must send and may receive.
@@ -39,17 +41,19 @@ def run_schema(args: argparse.Namespace) -> int:
 
 SERVABLE = ("cell", "robot", "human", "sensors", "monitor", "planner", "allocator", "executive")
 """The modules ``serve`` runs alone: the simulated cell (its true world, faults and the
-resources and sensors no other process plays), one resource of it, its sensor suite (pushing
-its readings), the Automated Monitor (on those readings), the Job Planner, the DTA and the
-executive (which owns the clock: ``symbiont run --external executive`` follows it)."""
+resources and sensors no other process plays), its robot, its sensor suite (pushing its
+readings), the human interface (approval and the Monitor's questions: at the terminal, the
+web page or by the scenario's script), the Automated Monitor (on the pushed readings), the
+Job Planner, the DTA and the executive (which owns the clock: ``symbiont run --external
+executive`` follows it). The simulated human resource is the cell's (or the run's)."""
 
 
 def add_serve_command(sub: Any, arguments: bool = True) -> None:
     """Add ``serve MODULE JOB``: one module of the run in a process of its own (issue 11)."""
     serve = sub.add_parser(
         "serve",
-        help="run one module (cell, robot, sensors, monitor, planner, allocator, ...) as its"
-        " own process on Zenoh",
+        help="run one module (cell, robot, sensors, human, monitor, planner, allocator,"
+        " executive) as its own process on Zenoh",
     )
     if not arguments:
         return
@@ -61,12 +65,28 @@ def add_serve_command(sub: Any, arguments: bool = True) -> None:
     serve.add_argument("--resources", help="resources file (default: the job's)")
     serve.add_argument("--seed", type=int, default=0, help="the run's random seed")
     serve.add_argument(
-        "--scenario", type=Path, help="serve cell: the faults to inject (the run's --scenario)"
+        "--scenario",
+        type=Path,
+        help="serve cell: the faults to inject (the run's --scenario); serve human: its"
+        " scripted answers",
     )
     serve.add_argument(
         "--policy", default="", help="serve allocator, executive: the allocation policy"
     )
     add_bus_arguments(serve, default="zenoh")
+    from symbiont.interface.run_command import add_page_arguments
+
+    serve.add_argument(
+        "--decide",
+        choices=("ask", "script", "web"),
+        help="serve human: who answers -- the person at this terminal, the scenario's script"
+        " (approving as proposed), or the web page (default: web with --web, script with"
+        " --scenario, else ask)",
+    )
+    serve.add_argument(
+        "--approve", action="store_true", help="serve human: approve the allocation as proposed"
+    )
+    add_page_arguments(serve)
 
 
 def run_serve(args: argparse.Namespace) -> int:
@@ -77,22 +97,102 @@ def run_serve(args: argparse.Namespace) -> int:
     if args.bus != "zenoh":
         print("symbiont: serve needs --bus zenoh", file=sys.stderr)
         return ExitCode.BAD_INPUT
-    if args.scenario is not None and args.module != "cell":
-        print("symbiont: --scenario is for serve cell (the cell injects the faults)",
-              file=sys.stderr)  # fmt: skip
+    if args.scenario is not None and args.module not in ("cell", "human"):
+        print("symbiont: --scenario is for serve cell (the faults it injects) and serve human"
+              " (its scripted answers)", file=sys.stderr)  # fmt: skip
         return ExitCode.BAD_INPUT
+    if args.module != "human":
+        given = [f for f, on in (("--decide", args.decide), ("--approve", args.approve),
+                 ("--web", args.web)) if on]  # fmt: skip
+        if given:
+            print(f"symbiont: {given[0]} is for serve human", file=sys.stderr)
+            return ExitCode.BAD_INPUT
     if not args.connect and not args.listen:
         args.connect = ["tcp/127.0.0.1:7447"]  # the run's default endpoint; listen nowhere
     job = job_from_args(args)
     module = _module(args, job)  # every input read before the bus opens: bad input first
     # a module that must hear the other served modules is a client the run routes for
-    client = args.module in ("cell", "sensors", "monitor", "executive") and not args.listen
+    client = args.module in ("cell", "sensors", "monitor", "executive", "human")
+    client = client and not args.listen
     bus = open_bus(args, job.name, client=client)
     if bus is None:
         return ExitCode.ENVIRONMENT
     with bus:
         print(module(bus), flush=True)
     return ExitCode.OK
+
+
+def _human(args: argparse.Namespace, job: Any) -> Callable[[Any], str]:
+    """``serve human``: the human interface with the answers ``--decide`` names."""
+    from symbiont.allocation.resources import read_resources
+    from symbiont.errors import InputError
+    from symbiont.execution import serve
+    from symbiont.execution.modules import approve_all
+    from symbiont.execution.scenario import Scenario, ScriptedHuman, read_scenario
+    from symbiont.interface.job_args import resources_file
+    from symbiont.interface.run_command import check_page_flags
+
+    check_page_flags(args)
+    decide = args.decide or ("web" if args.web else "script" if args.scenario else "ask")
+    if decide == "web" and not args.web:
+        raise InputError("--decide", 1, 1, "--decide web needs --web")
+    scenario = read_scenario(args.scenario) if args.scenario else Scenario()
+    if decide == "script":
+        return lambda bus: serve.serve_human(
+            bus, approve_all, ScriptedHuman(scenario), "script", say=print
+        )
+    if not args.web:
+        from rich.console import Console
+
+        from symbiont.interface.decide import TerminalHuman
+        from symbiont.interface.terminal import terminal_approver
+
+        console = Console(highlight=False)
+        approver = approve_all if args.approve else terminal_approver(console)
+        return lambda bus: serve.serve_human(bus, approver, TerminalHuman(console), say=print)
+    return _page(args, job, read_resources(resources_file(args, job)).names, decide)
+
+
+def _page(
+    args: argparse.Namespace, job: Any, resources: tuple[str, ...], decide: str
+) -> Callable[[Any], str]:
+    """``serve human --web``: the page approves (unless ``--approve``) and, with ``--decide
+    web``, answers the Monitor; its server is stopped when the job ends."""
+    from symbiont.bus.clock import VirtualClock
+    from symbiont.execution import serve
+    from symbiont.execution.modules import approve_all
+    from symbiont.interface.web import WebInterface
+
+    config = {
+        "job": job.name, "human_web": False, "person": "", "resources": list(resources),
+        "approve": bool(args.approve), "decide": decide,
+    }  # fmt: skip
+    clock = VirtualClock()
+    web = WebInterface(
+        host=args.host, port=args.port, token=args.token, clock=clock, live=False,
+        config=config, resources=resources,
+    )  # fmt: skip
+    human = web.human
+    approver = approve_all if args.approve else human.approve
+    decider = None
+    if decide != "web":
+        from rich.console import Console
+
+        from symbiont.interface.decide import TerminalHuman
+
+        decider = TerminalHuman(Console(highlight=False))
+
+    def module(bus: Any) -> str:
+        print(f"web: {web.start()}", flush=True)
+        try:
+            return serve.serve_human(
+                bus, approver, decider or human.decide, clock=clock, attach=human.attach,
+                say=print,
+            )  # fmt: skip
+        finally:
+            web.stop()
+
+    return module
 
 
 def _module(args: argparse.Namespace, job: Any) -> Callable[[Any], str]:
@@ -104,6 +204,8 @@ def _module(args: argparse.Namespace, job: Any) -> Callable[[Any], str]:
     from symbiont.monitoring.sensors import read_sensor_model
 
     name, seed = args.module, args.seed
+    if name == "human":
+        return _human(args, job)
     if name == "planner":
         return lambda bus: serve.serve_planner(bus, job, say=print)
     sensors = job.inputs.sensors

@@ -133,21 +133,7 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
         " the web page (default: web with --web; else ask without --approve when the scenario"
         " scripts no answers, else script)",
     )
-    web = p.add_argument_group("the web page (pip install 'symbiont[web]')")
-    web.add_argument(
-        "--web", action="store_true", help="the human interface is a web page: print its URL"
-    )
-    web.add_argument(
-        "--host", default=HOST_DEFAULT, help="address to serve on (another than loopback needs"
-        " the token)",
-    )  # fmt: skip
-    web.add_argument(
-        "--port", type=int, default=PORT_DEFAULT, help="port to serve on (0: any free)"
-    )
-    web.add_argument(
-        "--token", help="the page's access token (default $SYMBIONT_TOKEN; generated for a"
-        " non-loopback host)",
-    )  # fmt: skip
+    web = add_page_arguments(p)
     web.add_argument(
         "--human",
         choices=("sim", "web"),
@@ -175,6 +161,34 @@ def add_run_command(subparsers: argparse._SubParsersAction[Parser], arguments: b
     from symbiont.interface.interrupts import add_sync_argument
 
     add_sync_argument(p)
+
+
+def add_page_arguments(p: argparse.ArgumentParser) -> Any:
+    """``--web``, ``--host``, ``--port``, ``--token`` (``run`` and ``serve human``); the group."""
+    web = p.add_argument_group("the web page (pip install 'symbiont[web]')")
+    web.add_argument(
+        "--web", action="store_true", help="the human interface is a web page: print its URL"
+    )
+    web.add_argument(
+        "--host", default=HOST_DEFAULT, help="address to serve on (another than loopback needs"
+        " the token)",
+    )  # fmt: skip
+    web.add_argument(
+        "--port", type=int, default=PORT_DEFAULT, help="port to serve on (0: any free)"
+    )
+    web.add_argument(
+        "--token", help="the page's access token (default $SYMBIONT_TOKEN; generated for a"
+        " non-loopback host)",
+    )  # fmt: skip
+    return web
+
+
+def check_page_flags(args: argparse.Namespace) -> None:
+    """Bad input placed at a page flag given without ``--web``."""
+    web = [f for f, given in (("--host", args.host != HOST_DEFAULT), ("--port", args.port !=
+           PORT_DEFAULT), ("--token", args.token is not None)) if given]  # fmt: skip
+    if web and not args.web:
+        raise _flag(web[0], f"{web[0]} has no effect: no web page is served (--web)")
 
 
 def run_run(args: argparse.Namespace) -> int:
@@ -227,7 +241,9 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     console = Console(file=stream, highlight=False, soft_wrap=not stream.isatty())
     _check_web_flags(args, resources.names)  # bad input placed at the flag (issue 15)
     check_refused(args, job)
-    if not args.approve and not args.override and not args.web and not sys.stdin.isatty():
+    external = tuple(m for m in args.external.split(",") if m)
+    asked = "human" not in external  # else the served human is asked (symbiont serve human)
+    if asked and not (args.approve or args.override or args.web or sys.stdin.isatty()):
         print(
             "symbiont: run needs the human's approval (3.3): pass --approve, or run it in a"
             " terminal to be asked",
@@ -266,14 +282,13 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     progress = Progress(console, bool(args.realtime))
     if args.override:
         approver: Any = scripted_overrides(tuple(args.override))
-    elif args.approve:
+    elif args.approve or not asked:
         approver = approve_all
     elif web is not None:
         approver = web.human.approve
     else:
         approver = progress.paused(terminal_approver(console))
-    decider = _decider(args, monitoring, console, progress, web)
-    external = tuple(m for m in args.external.split(",") if m)
+    decider = _decider(args, monitoring, console, progress, web) if asked else None
     if external and args.bus != "zenoh":
         print("symbiont: --external needs --bus zenoh", file=sys.stderr)
         return ExitCode.BAD_INPUT
@@ -284,7 +299,7 @@ def _run_run(args: argparse.Namespace, web_of_run: list[WebInterface]) -> int:
     bus = open_bus(args, job.name)
     if bus is None:
         return ExitCode.ENVIRONMENT
-    extra = {"cell": f" --scenario {args.scenario}"} if args.scenario else {}
+    extra = {m: f" --scenario {args.scenario}" for m in ("cell", "human")} if args.scenario else {}
     if external and not wait_for_modules(bus, external, args.wait, job.name, extra):
         bus.close()
         return ExitCode.ENVIRONMENT
@@ -422,10 +437,16 @@ def check_refused(args: argparse.Namespace, job: Any) -> None:
         )
     if args.wait != WAIT_DEFAULT_S and not args.external:
         raise _flag("--wait", "--wait has no effect: no module is external (--external MODULES)")
-    web = [f for f, given in (("--host", args.host != HOST_DEFAULT), ("--port", args.port !=
-           PORT_DEFAULT), ("--token", args.token is not None)) if given]  # fmt: skip
-    if web and not args.web:
-        raise _flag(web[0], f"{web[0]} has no effect: no web page is served (--web)")
+    check_page_flags(args)
+    if "human" in args.external.split(","):  # the served human approves and decides
+        given = [f for f, on in (("--approve", args.approve), ("--override", args.override),
+                 ("--decide", args.decide), ("--web", args.web)) if on]  # fmt: skip
+        if given:
+            raise _flag(
+                given[0],
+                f"{given[0]} has no effect: the human interface is served elsewhere (--external"
+                " human); give it to symbiont serve human",
+            )
 
 
 def _monitoring(args: argparse.Namespace, job: Any) -> Any:
