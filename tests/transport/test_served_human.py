@@ -55,19 +55,24 @@ def _compare(s: RunSummary, tmp_path: Path) -> list[HumanDecision]:
     return [m for m in events if isinstance(m, HumanDecision)]
 
 
+@pytest.mark.parametrize("external", [("human",), ("cell", "human")], ids=["human", "cell"])
 def test_the_run_with_a_served_human_answering_by_script_is_the_in_process_run(
-    tmp_path: Path,
+    external: tuple[str, ...], tmp_path: Path
 ) -> None:
+    """With the cell served too, the cell plays the simulated human: the ``human`` token is
+    the interface's, not the resource's."""
     endpoint = free_endpoint()
     with ZenohBus("cranfield", listen=[endpoint]) as bus:
-        started = [serve("human", endpoint, "--decide", "script", "--scenario", str(DROP))]
+        started = [serve(m, endpoint, "--scenario", str(DROP)) for m in external]
         s, outs = beside(
-            bus, started, ("human",), seed=SEED, runs=tmp_path / "out",
+            bus, started, external, seed=SEED, runs=tmp_path / "out",
             monitoring=monitoring(read_scenario(DROP)),
         )  # fmt: skip
     decisions = _compare(s, tmp_path)
     assert [(m.decision, m.decided_by) for m in decisions] == [("replan", "script")]
-    assert "human: job completed at" in outs[0], outs
+    assert "human: job completed at" in outs[-1], outs
+    if "cell" in external:
+        assert "cell: playing human" in outs[0], outs
 
 
 def test_the_served_human_asks_at_its_terminal(tmp_path: Path) -> None:
