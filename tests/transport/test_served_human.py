@@ -6,11 +6,13 @@ exists); the simulated human resource belongs to ``serve cell``". The served hum
 correlation id -- by the scenario's script, or a person at the terminal -- while the
 simulated human still performs its subtasks in the run's process. With the same job,
 scenario and seed the drop-lever run ends as the in-process run: the same decisions, world
-model and subtasks. Real subprocesses on loopback Zenoh; the terminal is a pty.
+model and subtasks. Real subprocesses on loopback Zenoh; the terminal is a pty, the browser a
+websocket client.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import pty
 import select
@@ -161,3 +163,67 @@ def test_the_served_human_s_flags_are_refused_where_they_cannot_act(
     assert capsys.readouterr().err.splitlines() == ["--decide:1:1: --decide web needs --web"]
     assert main(["serve", "robot", job, "--approve"]) == 2
     assert capsys.readouterr().err.splitlines() == ["symbiont: --approve is for serve human"]
+
+
+def test_the_served_human_answers_at_its_web_page(tmp_path: Path) -> None:
+    """``serve human --web``: the page (loopback, any free port) approves and answers the
+    Monitor; here a websocket client plays the browser, as the page's script does."""
+    from websockets.exceptions import ConnectionClosed
+    from websockets.sync.client import connect
+
+    asked = {
+        "ApprovalRequested": {"action": "approve"},
+        "HumanDecisionRequested": {"action": "decide", "decision": "replan"},
+    }
+    endpoint = free_endpoint()
+    command = [
+        sys.executable, "-m", "symbiont.interface.cli", "serve", "human",
+        str(EXAMPLES / "cranfield"), "--connect", endpoint, "--cell", "cranfield",
+        "--web", "--port", "0",
+    ]  # fmt: skip
+    env = {k: v for k, v in os.environ.items() if k != "SYMBIONT_TOKEN"}
+    person = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              text=True, env=env)  # fmt: skip
+    answered: list[str] = []
+    try:
+        with ZenohBus("cranfield", listen=[endpoint]) as bus:
+            assert person.stdout is not None
+            url = person.stdout.readline().strip().removeprefix("web: ")
+            assert url.startswith("http://127.0.0.1:"), url
+            host = url.removeprefix("http://").rstrip("/")
+
+            def browse() -> None:
+                seen: set[str] = set()
+                try:
+                    with connect(f"ws://{host}/ws", origin=f"http://{host}") as page:
+                        for text in page:
+                            for frame in json.loads(text):
+                                kind, cid = frame.get("type"), frame.get("correlation_id")
+                                if cid in seen or kind not in asked:
+                                    continue
+                                seen.add(cid)
+                                answered.append(kind)
+                                page.send(json.dumps(asked[kind]))
+                except ConnectionClosed:  # the page is closed at the job's end
+                    return
+
+            browser = threading.Thread(target=browse, daemon=True)
+            browser.start()
+            for _ in range(600):
+                if "human" in bus.present():
+                    break
+                bus.wait(0.1)
+            s = run_job(
+                JOB, RESOURCES, bus=bus, external=("human",), seed=SEED, runs=tmp_path / "out",
+                monitoring=monitoring(read_scenario(DROP)),
+            )  # fmt: skip
+        out = person.communicate(timeout=60)[0]
+        browser.join(timeout=30)
+    finally:
+        if person.poll() is None:
+            person.kill()
+        person.wait(timeout=30)
+    decisions = _compare(s, tmp_path)
+    assert [(m.decision, m.decided_by) for m in decisions] == [("replan", "human")]
+    assert answered == ["ApprovalRequested", "HumanDecisionRequested", "ApprovalRequested"]
+    assert "human: job completed at" in out, out
