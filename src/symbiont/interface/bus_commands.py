@@ -79,9 +79,10 @@ def add_serve_command(sub: Any, arguments: bool = True) -> None:
     serve.add_argument(
         "--decide",
         choices=("ask", "script", "web"),
-        help="serve human: who answers -- the person at this terminal, the scenario's script"
-        " (approving as proposed), or the web page (default: web with --web, script with"
-        " --scenario, else ask)",
+        help="serve human: who answers the Monitor -- the person at this terminal, the"
+        " scenario's script, or the web page (default: web with --web, script with"
+        " --scenario, else ask); the approval is asked at the page with --web, at the"
+        " terminal with ask, and given as proposed with script or --approve",
     )
     serve.add_argument(
         "--approve", action="store_true", help="serve human: approve the allocation as proposed"
@@ -137,27 +138,29 @@ def _human(args: argparse.Namespace, job: Any) -> Callable[[Any], str]:
     if decide == "web" and not args.web:
         raise InputError("--decide", 1, 1, "--decide web needs --web")
     scenario = read_scenario(args.scenario) if args.scenario else Scenario()
+    if args.web:
+        names = read_resources(resources_file(args, job)).names
+        return _page(args, job, names, decide, ScriptedHuman(scenario))
     if decide == "script":
         return lambda bus: serve.serve_human(
             bus, approve_all, ScriptedHuman(scenario), "script", say=print
         )
-    if not args.web:
-        from rich.console import Console
+    from rich.console import Console
 
-        from symbiont.interface.decide import TerminalHuman
-        from symbiont.interface.terminal import terminal_approver
+    from symbiont.interface.decide import TerminalHuman
+    from symbiont.interface.terminal import terminal_approver
 
-        console = Console(highlight=False)
-        approver = approve_all if args.approve else terminal_approver(console)
-        return lambda bus: serve.serve_human(bus, approver, TerminalHuman(console), say=print)
-    return _page(args, job, read_resources(resources_file(args, job)).names, decide)
+    console = Console(highlight=False)
+    approver = approve_all if args.approve else terminal_approver(console)
+    return lambda bus: serve.serve_human(bus, approver, TerminalHuman(console), say=print)
 
 
 def _page(
-    args: argparse.Namespace, job: Any, resources: tuple[str, ...], decide: str
+    args: argparse.Namespace, job: Any, resources: tuple[str, ...], decide: str, script: Any
 ) -> Callable[[Any], str]:
     """``serve human --web``: the page approves (unless ``--approve``) and, with ``--decide
-    web``, answers the Monitor; its server is stopped when the job ends."""
+    web``, answers the Monitor (``ask``: the terminal does, ``script``: ``script`` does);
+    its server is stopped when the job ends."""
     from symbiont.bus.clock import VirtualClock
     from symbiont.execution import serve
     from symbiont.execution.modules import approve_all
@@ -174,8 +177,10 @@ def _page(
     )  # fmt: skip
     human = web.human
     approver = approve_all if args.approve else human.approve
-    decider = None
-    if decide != "web":
+    decider, by = human.decide, "human"
+    if decide == "script":
+        decider, by = script, "script"
+    elif decide == "ask":
         from rich.console import Console
 
         from symbiont.interface.decide import TerminalHuman
@@ -186,9 +191,8 @@ def _page(
         print(f"web: {web.start()}", flush=True)
         try:
             return serve.serve_human(
-                bus, approver, decider or human.decide, clock=clock, attach=human.attach,
-                say=print,
-            )  # fmt: skip
+                bus, approver, decider, by, clock=clock, attach=human.attach, say=print
+            )
         finally:
             web.stop()
 
