@@ -54,8 +54,8 @@ COMMANDS = {
     "import-pddl": "write a PDDL domain and problem as a job",
     "run": "execute a job in the simulated cell",
     "schema": "print the JSON Schema of every message the modules exchange",
-    "serve": "run one module (cell, robot, sensors, monitor, planner, allocator, ...) as its"
-    " own process on Zenoh",
+    "serve": "run one module (cell, robot, sensors, human, monitor, planner, allocator,"
+    " executive) as its own process on Zenoh",
     "log": "print a run's timeline from its event log (incidents, decisions, recoveries)",
     "resume": "continue a run from its event log after a crash, a kill or Ctrl-C",
     "runs": "list the runs in a folder and their state",
