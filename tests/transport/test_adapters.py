@@ -22,7 +22,7 @@ from test_external_robot import beside
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.messages import ApprovalRequested, Override
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
-from symbiont.execution.run import Monitoring, RunSummary, run_job
+from symbiont.execution.run import Monitoring, RunSummary
 from symbiont.monitoring.sensors import read_sensor_model
 from symbiont.recovery.fixes import read_plan_fixes
 
@@ -69,17 +69,7 @@ def test_the_example_robot_adapter_completes_the_cranfield_job(tmp_path: Path) -
             stderr=subprocess.STDOUT,
             text=True,
         )
-        try:
-            for _ in range(600):
-                if "robot" in bus.present():
-                    break
-                bus.wait(0.1)
-            s = run_job(JOB, RESOURCES, seed=1, runs=tmp_path, bus=bus, external=("robot",))
-            out, _ = robot.communicate(timeout=60)
-        finally:
-            if robot.poll() is None:
-                robot.kill()
-                robot.wait()
+        s, (out,) = beside(bus, [robot], ("robot",), seed=1, runs=tmp_path)
     assert s.completed, s.reason
     assert s.goal_reached
     robot_bars = [b for b in s.bars if b.resource == "robot"]

@@ -73,10 +73,7 @@ def beside(
     """The Cranfield run on ``bus`` with ``modules`` external, once they are present, and
     the output of the processes ``started`` beside it (killed if they outlive it)."""
     try:
-        for _ in range(600):  # a Python process starting on a loaded machine
-            if set(modules) <= bus.present():
-                break
-            bus.wait(0.1)
+        wait_present(bus, modules)
         s = run_job(JOB, RESOURCES, bus=bus, external=modules, **run)
         return s, [p.communicate(timeout=60)[0] for p in started]
     finally:
@@ -98,12 +95,19 @@ def robots() -> Iterator[list[subprocess.Popen[str]]]:
             p.stdout.close()
 
 
-def wait_for_robot(bus: ZenohBus) -> None:
-    for _ in range(600):  # a Python process starting on a loaded machine: bounded by rounds
-        if "robot" in bus.present():
-            return
+def wait_present(bus: ZenohBus, modules: tuple[str, ...]) -> bool:
+    """Whether ``modules`` announced themselves within 600 rounds of 0.1 s (a Python process
+    starting on a loaded machine: bounded by rounds, not by time)."""
+    for _ in range(600):
+        if set(modules) <= bus.present():
+            return True
         bus.wait(0.1)
-    raise AssertionError("the robot never announced itself")
+    return False
+
+
+def wait_for_robot(bus: ZenohBus) -> None:
+    if not wait_present(bus, ("robot",)):
+        raise AssertionError("the robot never announced itself")
 
 
 def monitoring(scenario: Scenario) -> Monitoring:

@@ -22,7 +22,7 @@ import threading
 from pathlib import Path
 
 import pytest
-from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring, serve
+from test_external_robot import JOB, RESOURCES, SEED, beside, monitoring, serve, wait_present
 from test_same_run import DROP, outcome
 from test_served_cell import AGREE
 
@@ -96,10 +96,7 @@ def test_the_served_human_asks_at_its_terminal(tmp_path: Path) -> None:
     reader.start()
     try:
         with ZenohBus("cranfield", listen=[endpoint]) as bus:
-            for _ in range(600):
-                if "human" in bus.present():
-                    break
-                bus.wait(0.1)
+            wait_present(bus, ("human",))
             s = run_job(
                 JOB, RESOURCES, bus=bus, external=("human",), seed=SEED, runs=tmp_path / "out",
                 monitoring=monitoring(read_scenario(DROP)),
@@ -209,10 +206,7 @@ def test_the_served_human_answers_at_its_web_page(tmp_path: Path) -> None:
 
             browser = threading.Thread(target=browse, daemon=True)
             browser.start()
-            for _ in range(600):
-                if "human" in bus.present():
-                    break
-                bus.wait(0.1)
+            wait_present(bus, ("human",))
             s = run_job(
                 JOB, RESOURCES, bus=bus, external=("human",), seed=SEED, runs=tmp_path / "out",
                 monitoring=monitoring(read_scenario(DROP)),

@@ -134,7 +134,7 @@ def serve_executive(
     say: Callable[[str], None] = print,
 ) -> str:
     """The executive in a process of its own until the job ends (see the module docstring)."""
-    from symbiont.execution.wiring import bound, served_resources
+    from symbiont.execution.wiring import bound, follow_presence
 
     clock = VirtualClock()
     scheduler = Scheduler(clock, bus)
@@ -156,14 +156,7 @@ def serve_executive(
     executive = Executive(bus, clock, scheduler, job, options)
     bound(bus, scheduler, executive, clock)
 
-    def presence(module: str, alive: bool) -> None:
-        if module in others:
-            if alive:
-                executive.module_back(module, served_resources(module))
-            else:
-                executive.module_lost(module)
-
-    bus.on_presence(presence)
+    follow_presence(bus, executive, frozenset(others))
     master = ClockMaster(bus, others, lambda: bool(ended))
     say(f"executive: running {job.name} with {', '.join(sorted(others))}")
     scheduler.after(0.0, executive.start)

@@ -73,6 +73,7 @@ from symbiont.planning.world import WorldModel, satisfy
 from symbiont.recovery.fixes import PlanFixes
 
 if TYPE_CHECKING:
+    from symbiont.bus.zenoh import ZenohBus
     from symbiont.execution.sync import ClockFollower
 
 MODULES = ("planner", "allocator", "executive", "human", "cell", "robot", "sensors")
@@ -376,14 +377,7 @@ def wire(
 
         assert isinstance(bus, ZenohBus), "external modules need a networked bus"
 
-        def presence(module: str, alive: bool) -> None:
-            if module in external:
-                if alive:
-                    executive.module_back(module, served_resources(module))
-                else:
-                    executive.module_lost(module)
-
-        bus.on_presence(presence)
+        follow_presence(bus, executive, frozenset(external))
         sync = ClockMaster(bus, frozenset(external), lambda: recorder.end is not None)
     if not led:
         bound(bus, scheduler, executive, clock)
@@ -475,6 +469,20 @@ def _same_resources(truth: Resources, resources: Resources) -> None:
             f"expected the resources of {resources.source} ({', '.join(resources.names)}),"
             f" found {', '.join(truth.names)}",
         )  # fmt: skip
+
+
+def follow_presence(bus: ZenohBus, executive: Executive, modules: frozenset[str]) -> None:
+    """Tell ``executive`` each time one of ``modules`` (in processes of their own) goes or
+    comes back (liveliness, issue 11): it stops dispatching, and goes on when it is back."""
+
+    def presence(module: str, alive: bool) -> None:
+        if module in modules:
+            if alive:
+                executive.module_back(module, served_resources(module))
+            else:
+                executive.module_lost(module)
+
+    bus.on_presence(presence)
 
 
 def served_resources(module: str) -> tuple[str, ...]:

@@ -62,11 +62,13 @@ class Symmetry:
         atoms: Sequence[Condition],
         actions: Sequence[GroundAction],
         classes: Sequence[_Class],
+        index: dict[_Key, int],
     ) -> None:
+        """``index``: each atom's number by its name and parameters (``find``'s)."""
         self.atoms = atoms
         self.actions = actions
         self.classes = tuple(classes)
-        self._index = {(a.name, a.args): i for i, a in enumerate(atoms)}
+        self._index = index
         self._by_signature: dict[_Signature, int] = {}
         for i, a in enumerate(actions):
             self._by_signature.setdefault(_signature(a), i)
@@ -188,7 +190,7 @@ def find(
                 found.append([x])
         classes += [c for c in found if len(c) > 1]
     arranged = [c for c in (_arrange(members, atoms, index) for members in classes) if c]
-    return Symmetry(atoms, actions, arranged) if arranged else None
+    return Symmetry(atoms, actions, arranged, index) if arranged else None
 
 
 def _is_symmetry(
