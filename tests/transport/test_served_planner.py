@@ -55,18 +55,7 @@ def test_the_run_with_a_served_planner_and_allocator_is_the_in_process_run(
     "external",
     [
         ("planner", "allocator", "cell", "monitor"),
-        pytest.param(
-            ("planner", "allocator", "cell", "robot", "sensors", "monitor"),
-            marks=pytest.mark.xfail(
-                reason="known bug (issue 11, closing note of 2026-12-18): with the robot, the"
-                " sensors and the Monitor each in a process of its own beside the served cell,"
-                " the ADD-list check of a subtask now and then takes a SensorReading pushed at"
-                " the completion's instant from the world before the cell's CellChanged (it is"
-                " 'fresh since' the completion), finds a false Discrepancy, and the scripted"
-                " replan leaves a Found(...) out of the world model (2 of 3 quiet runs)",
-                strict=False,
-            ),
-        ),
+        ("planner", "allocator", "cell", "robot", "sensors", "monitor"),
     ],
     ids=["four", "six"],
 )

@@ -139,11 +139,32 @@ class Scheduler:
         self.clock.advance_to(max(t, self.clock.now()))
         callback()
 
-    def run_due(self, t: float) -> None:
-        """Advance the clock to ``t``, running every event due by then (and its messages)."""
+    @property
+    def events_set(self) -> int:
+        """How many events have been set so far (each event's number is its order)."""
+        return self._order
+
+    def run_due(self, t: float, set_by: int | None = None) -> None:
+        """Advance the clock to ``t``, running every event due by then (and its messages);
+        with ``set_by``, only the events among the first ``set_by`` set (``events_set``).
+
+        A follower of the clock across processes (``execution.sync``) passes the count at
+        the moment the master's advance reached it: an event set since for the same
+        instant (``after(0.0, ...)``: "once the instant's messages are in") waits for the
+        next advance, which comes only when every process is quiescent again. Run now, it
+        would see only what had reached this process so far -- a sensor reading taken
+        before the cell changed, not the one taken after (issue 11).
+        """
+        last = self._order if set_by is None else set_by
+        later = []
         while self._queue and self._queue[0][0] <= t:
+            if self._queue[0][1] > last:
+                later.append(heapq.heappop(self._queue))
+                continue
             self.run_next()
             self.bus.run_until_idle()
+        for event in later:
+            heapq.heappush(self._queue, event)
         self.clock.advance_to(max(t, self.clock.now()))
 
     def step(self, stop: Callable[[], bool] | None = None) -> bool:

@@ -113,18 +113,20 @@ class ClockFollower:
         self.bus = bus
         self.scheduler = scheduler
         self.modules = modules
-        self.controls: list[tuple[str, dict[str, Any]]] = []
+        self.controls: list[tuple[str, dict[str, Any], int]] = []
+        """The master's control messages not yet followed, each with the count of events
+        set when it arrived (an advance runs only those: ``Scheduler.run_due``)."""
         self.ended = False
-        bus.on_control(lambda name, data: self.controls.append((name, data)))
+        bus.on_control(lambda name, data: self.controls.append((name, data, scheduler.events_set)))
 
     def step(self, timeout: float = 0.05) -> None:
         """Take in what arrived, deliver it, and follow the master's control messages."""
         self.bus.wait(timeout)
         self.bus.run_until_idle()
         while self.controls:
-            name, data = self.controls.pop(0)
+            name, data, set_by = self.controls.pop(0)
             if name == "advance":
-                self.scheduler.run_due(float(data["t"]))
+                self.scheduler.run_due(float(data["t"]), set_by)
             elif name == "barrier":
                 self.bus.run_until_idle()
                 self.bus.put_control(
