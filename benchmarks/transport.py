@@ -6,13 +6,19 @@ On loopback, for ``InProcessBus`` and ``ZenohBus``: the round trip of a request 
 another Zenoh session in another process (p50, p99), the publish throughput of one bus to a
 subscriber in another process (messages/s, none lost), and the whole Cranfield run in
 virtual time in-process, on Zenoh in one process, and on Zenoh with the robot in a process of
-its own (``symbiont serve robot``). Writes ``benchmarks/results/transport.json``.
+its own (``symbiont serve robot``), and with every module but the executive and the human
+interface in a process of its own (planner, allocator, cell, robot, sensors, Monitor). Writes
+``benchmarks/results/transport.json``.
+And how soon a module that is gone is noticed: in a run with the robot in a process of its own,
+the robot is killed (SIGKILL) at every ``--kill-every``-th subtask dispatched to it, and the wall
+time from the kill to the executive's ``ModuleStatus`` (present: false) -- dispatching stopped,
+the human told -- is measured; a new robot is started then (issue 11: "noticed within 1 s").
 And the sensor stream: an external sensor process (``zenoh`` and the standard library only,
 as ``examples/adapters/sensors.py``) publishing ``SensorReading``s at ``--sensor-rate`` per
 second for ``--sensor-seconds``, counted as delivered messages at a ``ZenohBus`` receiver.
 Targets (issue 11): p50 round trip <= 1 ms on Zenoh; 10,000 SensorReadings/s from an external
 sensor process with none lost; the one-process Zenoh run within 3x the in-process run's wall
-time.
+time; a killed module noticed within 1 s.
 """
 
 from __future__ import annotations
@@ -27,10 +33,22 @@ from pathlib import Path
 
 from symbiont.allocation.resources import read_resources
 from symbiont.bus.bus import InProcessBus
-from symbiont.bus.messages import GoalGiven, JobAborted, Message, PlanFailed, SensorReading
+from symbiont.bus.messages import (
+    Dispatch,
+    GoalGiven,
+    JobAborted,
+    Message,
+    ModuleStatus,
+    PlanFailed,
+    SensorReading,
+)
 from symbiont.bus.zenoh import ZenohBus, free_endpoint
-from symbiont.execution.run import run_job
+from symbiont.execution.monitor import MonitorOptions
+from symbiont.execution.run import Monitoring, run_job
+from symbiont.execution.scenario import Scenario
 from symbiont.job import load_job, read_job_file
+from symbiont.monitoring.sensors import read_sensor_model
+from symbiont.recovery.fixes import read_plan_fixes
 
 from _common import machine, write_results
 
@@ -174,10 +192,47 @@ def zenoh_figures(round_trips: int, messages: int) -> dict[str, float]:
     }
 
 
+def serve(module: str, endpoint: str) -> subprocess.Popen[bytes]:
+    """``symbiont serve MODULE`` of the Cranfield job on cell ``bench``, at ``endpoint``."""
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "symbiont.interface.cli",
+            "serve",
+            module,
+            str(JOB_DIR),
+            "--connect",
+            endpoint,
+            "--cell",
+            "bench",
+        ],  # fmt: skip
+        stdout=subprocess.DEVNULL,
+    )
+
+
+def present(bus: ZenohBus, modules: tuple[str, ...]) -> None:
+    while not set(modules) <= bus.present():
+        bus.wait(0.1)
+
+
 def whole_runs(repeats: int) -> dict[str, float]:
     job = load_job(read_job_file(JOB_DIR))
     resources = read_resources(JOB_DIR / "resources.toml")
-    walls: dict[str, list[float]] = {"in_process": [], "zenoh": [], "zenoh_external_robot": []}
+    served = ("planner", "allocator", "cell", "robot", "sensors", "monitor")
+    watched = Monitoring(
+        read_sensor_model(JOB_DIR / "sensors.toml"),
+        read_plan_fixes(JOB_DIR / "recovery.toml", job.problem.types, job.problem.rules),
+        MonitorOptions(),
+        Scenario(),
+    )
+    walls: dict[str, list[float]] = {
+        "in_process": [],
+        "in_process_monitored": [],
+        "zenoh": [],
+        "zenoh_external_robot": [],
+        "zenoh_six_served": [],
+    }
     with tempfile.TemporaryDirectory() as runs:
         for _ in range(repeats):
             t = time.perf_counter()
@@ -187,30 +242,67 @@ def whole_runs(repeats: int) -> dict[str, float]:
                 t = time.perf_counter()
                 run_job(job, resources, runs=Path(runs), bus=bus)
                 walls["zenoh"].append(time.perf_counter() - t)
-            endpoint = free_endpoint()
-            with ZenohBus("bench", listen=[endpoint]) as bus:
-                robot = subprocess.Popen(
-                    [
-                        sys.executable,
-                        "-m",
-                        "symbiont.interface.cli",
-                        "serve",
-                        "robot",
-                        str(JOB_DIR),
-                        "--connect",
-                        endpoint,
-                        "--cell",
-                        "bench",
-                    ],  # fmt: skip
-                    stdout=subprocess.DEVNULL,
-                )
-                while "robot" not in bus.present():
-                    bus.wait(0.1)
-                t = time.perf_counter()
-                run_job(job, resources, runs=Path(runs), bus=bus, external=("robot",))
-                walls["zenoh_external_robot"].append(time.perf_counter() - t)
-                robot.wait(timeout=60)
+            t = time.perf_counter()
+            run_job(job, resources, runs=Path(runs), monitoring=watched)
+            walls["in_process_monitored"].append(time.perf_counter() - t)
+            for name, modules, how in (
+                ("zenoh_external_robot", ("robot",), None),
+                ("zenoh_six_served", served, watched),
+            ):
+                endpoint = free_endpoint()
+                with ZenohBus("bench", listen=[endpoint]) as bus:
+                    started = [serve(m, endpoint) for m in modules]
+                    present(bus, modules)
+                    t = time.perf_counter()
+                    s = run_job(
+                        job, resources, runs=Path(runs), bus=bus, external=modules, monitoring=how
+                    )
+                    walls[name].append(time.perf_counter() - t)
+                    if not s.completed:
+                        raise SystemExit(f"the {name} run did not complete: {s.reason}")
+                    for p in started:
+                        p.wait(timeout=60)
     return {f"run_{k}_s": statistics.median(v) for k, v in walls.items()}
+
+
+def notice_figures(kill_every: int) -> dict[str, float]:
+    """Kill the served robot at every ``kill_every``-th dispatch to it; the wall time from
+    each kill to the executive's ModuleStatus(present=False) (see the module docstring)."""
+    job = load_job(read_job_file(JOB_DIR))
+    resources = read_resources(JOB_DIR / "resources.toml")
+    endpoint = free_endpoint()
+    robots: list[subprocess.Popen[bytes]] = []
+    to_robot = 0
+    killed_at: list[float] = []
+    noticed_ms: list[float] = []
+
+    def watch(m: Message) -> None:
+        nonlocal to_robot
+        if isinstance(m, Dispatch) and m.resource == "robot":
+            to_robot += 1
+            if to_robot % kill_every == 0:
+                killed_at.append(time.perf_counter())
+                robots[-1].kill()
+        if isinstance(m, ModuleStatus) and not m.present and len(killed_at) > len(noticed_ms):
+            noticed_ms.append(1000 * (time.perf_counter() - killed_at[-1]))
+            robots[-1].wait(timeout=30)
+            robots.append(serve("robot", endpoint))
+
+    with tempfile.TemporaryDirectory() as runs, ZenohBus("bench", listen=[endpoint]) as bus:
+        robots.append(serve("robot", endpoint))
+        present(bus, ("robot",))
+        s = run_job(job, resources, runs=Path(runs), bus=bus, external=("robot",), watch=watch)
+        for p in robots:
+            if p.poll() is None:
+                p.kill()
+            p.wait(timeout=30)
+    if not s.completed or not noticed_ms:
+        raise SystemExit(f"the run with the robot killed did not complete: {s.reason}")
+    return {
+        "module_kills": float(len(noticed_ms)),
+        "module_gone_noticed_p50_ms": statistics.median(noticed_ms),
+        "module_gone_noticed_max_ms": max(noticed_ms),
+    }
 
 
 def main() -> int:
@@ -220,6 +312,7 @@ def main() -> int:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--sensor-rate", type=float, default=10_000.0)
     p.add_argument("--sensor-seconds", type=float, default=3.0)
+    p.add_argument("--kill-every", type=int, default=6, help="robot dispatches between kills")
     p.add_argument("--only-zenoh", action="store_true", help="the round trip and the sensors")
     args = p.parse_args()
     local = in_process_round_trip(args.round_trips)
@@ -240,6 +333,7 @@ def main() -> int:
     if not args.only_zenoh:
         figures.update(whole_runs(args.repeats))
         figures["zenoh_run_over_in_process"] = figures["run_zenoh_s"] / figures["run_in_process_s"]
+        figures.update(notice_figures(args.kill_every))
     for k, v in figures.items():
         print(f"{k:34} {v:12.3f}")
     write_results(HERE / "results" / "transport.json", {"machine": machine(), "figures": figures})
