@@ -11,8 +11,8 @@ none of them, and ``symbiont plan`` loads only the planner it runs.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
-from typing import TYPE_CHECKING
 
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 if TYPE_CHECKING:
     from symbiont.planning.problem import Planner
 

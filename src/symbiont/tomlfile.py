@@ -24,16 +24,32 @@ longest prefix of it that was.
 from __future__ import annotations
 
 import re
-import tomllib
-from collections.abc import Mapping
-from typing import Any, Generic, TypeVar
 
+from symbiont import plaintoml
 from symbiont.errors import InputError
-from symbiont.language.lexer import Source
 from symbiont.limits import limits, too_deep
 
+TYPE_CHECKING = False  # not typing's: ``tomllib`` and ``typing`` are imported only when needed
+if TYPE_CHECKING:
+    import tomllib
+    from collections.abc import Mapping
+    from typing import Any, TypeVar
+    from typing import Generic as _Generic
+
+    from symbiont.language.lexer import Source
+
+    E = TypeVar("E", bound=InputError)
+else:
+
+    class _Generic:
+        """``TomlFile[JobFileError]`` in annotations, without ``typing.Generic``."""
+
+        def __class_getitem__(cls, item: object) -> object:
+            return cls
+
+    E = InputError
+
 Path = tuple[str | int, ...]
-E = TypeVar("E", bound=InputError)
 
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _SPACE = " \t"
@@ -51,7 +67,7 @@ def toml_kind(value: object) -> str:
     return kinds.get(type(value), "a date or time")
 
 
-class TomlFile(Generic[E]):
+class TomlFile(_Generic[E]):
     """One TOML input file, read: its data, the places of its parts, and its kind of error."""
 
     def __init__(self, source: Source, error: type[E]) -> None:
@@ -68,17 +84,24 @@ class TomlFile(Generic[E]):
                 f"expected arrays and tables nested at most {depth} deep, found deeper"
                 " (SYMBIONT_MAX_NESTING sets the limit)",
             )
+        plain = plaintoml.loads(source.text)  # what tomllib would read, faster (issue 9)
+        self.data: dict[str, Any] = plain if plain is not None else self._tomllib(source, error)
+        self.places = TomlPlaces(source)
+
+    @classmethod
+    def _tomllib(cls, source: Source, error: type[E]) -> dict[str, Any]:
+        import tomllib
+
         try:
-            self.data: dict[str, Any] = tomllib.loads(source.text)
+            return tomllib.loads(source.text)
         except ValueError as e:  # a number past Python's limits: not a TOMLDecodeError
             if isinstance(e, tomllib.TOMLDecodeError):
-                raise self._decode_error(e, source, error) from None
+                raise cls._decode_error(e, source, error) from None
             digits = re.search(_LONG_DIGITS, source.text)
             line, col = source.place(digits.start() if digits else 0)
             raise error(
                 source.name, line, col, "expected a number of at most 4300 digits, found more"
             ) from None
-        self.places = TomlPlaces(source)
 
     @staticmethod
     def _decode_error(e: tomllib.TOMLDecodeError, source: Source, error: type[E]) -> E:
@@ -229,6 +252,8 @@ class TomlPlaces:
             i = self._skip(i, False)
             start = i
             if text[i] in "\"'":
+                import tomllib
+
                 end = self._string_end(i)
                 parts.append((tomllib.loads(f"k = {text[i:end]}")["k"], start))
                 i = end

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 if TYPE_CHECKING:
     from symbiont.job import Job
 

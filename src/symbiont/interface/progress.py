@@ -9,9 +9,11 @@ nothing (``for_stream`` returns ``None``).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, TextIO
 
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 if TYPE_CHECKING:
+    from typing import TextIO
+
     from symbiont.planning.problem import SearchProgress
 
 

@@ -9,14 +9,16 @@ from __future__ import annotations
 
 import io
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
 
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
 from symbiont.planning.problem import PlanResult
 from symbiont.planning.task_tree import Subtask, TaskTree
 
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 if TYPE_CHECKING:
+    from typing import Any
+
     from symbiont.monitoring.coverage import MonitoringCoverage
 
 
@@ -58,8 +60,9 @@ def tree_text(tree: TaskTree, width: int = 100) -> str:
     return _rich_tree_text(root, width)  # a line rich would wrap, or an :emoji: it would draw
 
 
-_Branch = tuple[str, list[Any]]
-"""A label and its children, each a branch."""
+if TYPE_CHECKING:
+    _Branch = tuple[str, list[Any]]
+    """A label and its children, each a branch."""
 
 
 def _subtask_branch(s: Subtask) -> _Branch:

@@ -12,7 +12,6 @@ import enum
 import re
 import stat
 from pathlib import Path
-from typing import NamedTuple
 
 from symbiont.errors import InputError
 from symbiont.limits import limits, long_line
@@ -31,10 +30,22 @@ class TokenKind(enum.Enum):
     EOF = "end of file"
 
 
-class Token(NamedTuple):  # immutable like the dataclasses, and cheaper to make by the hundred
-    kind: TokenKind
-    text: str
-    offset: int
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
+if TYPE_CHECKING:
+    from typing import NamedTuple
+
+    class _Token(NamedTuple):
+        kind: TokenKind
+        text: str
+        offset: int
+else:
+    from collections import namedtuple
+
+    _Token = namedtuple("Token", ("kind", "text", "offset"))
+
+
+class Token(_Token):  # immutable like the dataclasses, and cheaper to make by the hundred
+    __slots__ = ()
 
     def describe(self) -> str:
         """How an error message names this token."""

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import itertools
 import time
-from typing import Protocol
 
 from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef
 from symbiont.planning.problem import Limits, PlanningProblem, PlanResult, PlanStatus
@@ -42,6 +41,22 @@ from symbiont.planning.steps import (
 )
 from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.world import WorldModel, satisfy
+
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
+if TYPE_CHECKING:
+    from typing import Protocol
+
+    class GoalEntry(Protocol):
+        """What ``PlanningState.recurrence`` reads of a goal-stack entry, of either goal stack."""
+
+        @property
+        def condition(self) -> Condition: ...
+
+        @property
+        def parent(self) -> GoalEntry | None:
+            """The goal whose operator this goal is a precondition of; None for the job's
+            goal."""
+            ...
 
 
 class _Entry:
@@ -84,18 +99,6 @@ def _pattern_key(c: Condition) -> tuple[object, ...]:
         else:
             key.append(str(a))
     return tuple(key)
-
-
-class GoalEntry(Protocol):
-    """What ``PlanningState.recurrence`` reads of a goal-stack entry, of either goal stack."""
-
-    @property
-    def condition(self) -> Condition: ...
-
-    @property
-    def parent(self) -> GoalEntry | None:
-        """The goal whose operator this goal is a precondition of; None for the job's goal."""
-        ...
 
 
 class GoalStackPlanner:

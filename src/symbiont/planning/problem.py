@@ -9,11 +9,16 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Callable
-from typing import Protocol
 
 from symbiont.language.terms import Condition, ObjectTypes, RuleSet
 from symbiont.planning.steps import PlanStep
 from symbiont.values import field, frozen
+
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
+if TYPE_CHECKING:
+    from typing import Protocol
+else:
+    Protocol = object  # ``Planner`` is only ever an annotation: no isinstance, no subclass
 
 
 @frozen

@@ -34,9 +34,10 @@ of any plan (leaving it out only leaves more facts true), so it is dropped, repe
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 from symbiont.values import replace
+
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 
 if TYPE_CHECKING:  # at run time only ``grounding`` imports this module
     from symbiont.planning.grounding import GroundAction, GroundTask
