@@ -117,6 +117,10 @@ def test_a_request_is_answered_by_the_responder_in_another_session(
     try:
         observed: list[Message] = []
         a.subscribe(Message, observed.append)
+        for _ in range(400):  # b's link and its responder's token reach a (rounds, not time)
+            if a.responding(GoalGiven):
+                break
+            a.wait(0.05)
         reply = a.request(GoalGiven(time_s=0, sender="human", job="j", goal=("G",)))
         assert isinstance(reply, PlanFailed) and reply.correlation_id == "human#1"
         assert [m.correlation_id for m in asked] == ["human#1"]
