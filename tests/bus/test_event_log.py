@@ -11,7 +11,15 @@ from bus_examples import EXAMPLES, PLAN, TREE
 from symbiont.bus.bus import InProcessBus
 from symbiont.bus.errors import BusError, EventLogError
 from symbiont.bus.log import EventLog, log_name, read_events
-from symbiont.bus.messages import GoalGiven, Message, PlanReady, Reply, Request, to_json
+from symbiont.bus.messages import (
+    GoalGiven,
+    Message,
+    PlanReady,
+    Reply,
+    Request,
+    SensorReading,
+    to_json,
+)
 from symbiont.errors import InputError
 
 STARTED = datetime(2024, 5, 17, 9, 30, 5, tzinfo=UTC)
@@ -41,10 +49,12 @@ def test_a_second_run_in_the_same_second_gets_its_own_file(tmp_path: Path) -> No
 
 
 def test_every_message_is_one_flushed_line_read_back_identical(tmp_path: Path) -> None:
+    """A lone reading is its own line too, written with the next message (a batch of one)."""
     with EventLog.create("cranfield", tmp_path / "runs", STARTED) as log:
         for n, message in enumerate(EXAMPLES, start=1):
             log.write(message)
-            assert len(log.path.read_text(encoding="utf-8").splitlines()) == n  # flushed
+            held = isinstance(message, SensorReading)
+            assert len(log.path.read_text(encoding="utf-8").splitlines()) == n - held  # flushed
     lines = log.path.read_text(encoding="utf-8").splitlines()
     assert lines == [to_json(m) for m in EXAMPLES]
     assert read_events(log.path) == list(EXAMPLES)

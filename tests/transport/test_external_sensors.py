@@ -68,6 +68,7 @@ def test_served_modules_end_the_drop_as_the_in_process_run(
     assert all("job completed" in out for out in outs)
     readings = [m for m in events if isinstance(m, SensorReading)]
     assert readings and {m.sender for m in readings} == {"sensors"}
+    assert len(s.log.read_bytes().splitlines()) < len(events) - len(readings) / 2  # batches
 
 
 def test_served_robot_and_sensors_end_a_fault_free_run_as_the_in_process_run(

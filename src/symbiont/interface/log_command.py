@@ -60,7 +60,8 @@ def _lines(stream: IO[str], follow: bool, poll_s: float = 0.2) -> Iterator[str]:
 
 def run_log(args: argparse.Namespace) -> int:
     from symbiont.bus.errors import EventLogError, MessageDecodeError
-    from symbiont.bus.messages import JobAborted, JobCompleted, RunStarted, from_json
+    from symbiont.bus.log import decode_line
+    from symbiont.bus.messages import JobAborted, JobCompleted, RunStarted
     from symbiont.execution.timeline import TimelineBuilder
     from symbiont.exitcodes import ExitCode
 
@@ -81,21 +82,22 @@ def run_log(args: argparse.Namespace) -> int:
             if not line.strip():
                 raise EventLogError(name, number, 1, "expected a message, found an empty line")
             try:
-                m = from_json(line)
+                messages = decode_line(line)  # a batch of readings: each one
             except MessageDecodeError as e:
                 col = 1 if e.pos is None else e.pos + 1
                 raise EventLogError(name, number, col, str(e)) from None
-            builder(m)
-            if isinstance(m, RunStarted):
-                header = m
-                if text:
-                    _print_header(m)
+            for m in messages:
+                builder(m)
+                if isinstance(m, RunStarted):
+                    header = m
+                    if text:
+                        _print_header(m)
             if text:
                 for mark in builder.marks[shown:]:
                     print(f"{mark.time_s:8.1f} s  {mark.kind:<9}  {mark.label:>5}  {mark.text}")
                 sys.stdout.flush()
             shown = len(builder.marks)
-            if isinstance(m, JobCompleted | JobAborted):
+            if isinstance(messages[-1], JobCompleted | JobAborted):
                 break
     t = builder.timeline(())
     if text:

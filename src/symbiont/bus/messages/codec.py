@@ -318,7 +318,9 @@ def schema() -> dict[str, Any]:
         "description": (
             "Every message the symbiont's modules send one another (Section 4 of the report), "
             "as it travels on a bus and is written to an event log: one JSON object, its "
-            'class named by its "type" field.'
+            'class named by its "type" field. (An event log writes consecutive SensorReadings '
+            'as one line, {"type":"SensorReadings","readings":[...]}, each reading without its '
+            '"type": symbiont.bus.log.)'
         ),
         **generated,
     }
