@@ -35,10 +35,18 @@ a proof that the job has no plan.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 
 from symbiont.errors import SymbiontError
-from symbiont.language.terms import Condition, Operator, Param, Variable, VarRef, Wildcard
+from symbiont.language.terms import (
+    Condition,
+    ObjectTypes,
+    Operator,
+    Param,
+    Variable,
+    VarRef,
+    Wildcard,
+)
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.prune import prune
 from symbiont.planning.steps import (
@@ -253,17 +261,38 @@ def _relevant_uses(
     return list(uses.values())
 
 
+class _Made:
+    """A step made by ``_reachable_steps``: its ADD list at once (reachability needs it), the
+    rest when ground relevance keeps it (most Cranfield steps are dropped; issue 9)."""
+
+    __slots__ = ("use", "binding", "add_list", "made")
+
+    def __init__(
+        self,
+        use: OperatorUse,
+        binding: Mapping[Variable, Param],
+        add_list: tuple[Condition, ...],
+        made: PlanStep | None = None,
+    ) -> None:
+        self.use, self.binding, self.add_list, self.made = use, binding, add_list, made
+
+    def step(self) -> PlanStep:
+        if self.made is None:
+            self.made = _step(self.use, self.binding, self.add_list)
+        return self.made
+
+
 def _reachable_steps(
     problem: PlanningProblem,
     uses: Sequence[_Use],
     terms: Universe,
     unifier: Unifier,
     max_atoms: int,
-) -> tuple[list[PlanStep], dict[str, None], WorldModel]:
+) -> tuple[list[_Made], dict[str, None], WorldModel]:
     """Forward, delete-relaxed: the instances of relevant uses whose preconditions are reached,
     and the conditions reached (the state and what the steps add)."""
     reach = WorldModel(problem.state)
-    steps: list[PlanStep] = []
+    steps: list[_Made] = []
     seen: set[tuple[int, tuple[Param, ...]]] = set()
     skipped: dict[str, None] = {}
     needs = [{p.name for p in u.op.preconditions} for u in uses]
@@ -291,22 +320,24 @@ def _reachable_steps(
                 if not anything and match_ground(u.pattern, _fill(added, binding), {}) is None:
                     continue  # another use's instance, or none
                 seen.add(key)
+                use = lifted[op.index]
                 if fast[op.index]:
-                    step = _step(lifted[op.index], binding)
+                    made = _Made(use, binding, tuple(_fill(c, binding) for c in use.add_list))
                 else:
                     try:
-                        step, _ = instantiate(lifted[op.index], binding, problem.types)
+                        step, _ = instantiate(use, binding, problem.types)
                     except UninstantiableError as e:
                         skipped.setdefault(str(e))
                         continue
-                steps.append(step)
-                for a in step.add_list:
+                    made = _Made(use, binding, step.add_list, step)
+                steps.append(made)
+                for a in made.add_list:
                     if reach.add(a):
                         grown.add(a.name)
                 if len(steps) + len(reach) > max_atoms:
                     raise GroundingError(
                         f"grounding {problem.goal} needs more than {max_atoms} conditions"
-                        f" and actions (at {step.name})"
+                        f" and actions (at {made.step().name})"
                     )
         if not grown:
             return steps, skipped, reach
@@ -328,7 +359,7 @@ def _groundable(use: OperatorUse) -> bool:
     return all(Wildcard.ANY not in c.args for c in (use.header, *use.add_list))
 
 
-def _fill(c: Condition, binding: dict[Variable, Param]) -> Condition:
+def _fill(c: Condition, binding: Mapping[Variable, Param]) -> Condition:
     """``c`` under a binding of every one of its variables to a constant (2.3.7)."""
     args = c.args
     for a in args:
@@ -342,14 +373,16 @@ def _fill(c: Condition, binding: dict[Variable, Param]) -> Condition:
     return c
 
 
-def _step(use: OperatorUse, binding: dict[Variable, Param]) -> PlanStep:
+def _step(
+    use: OperatorUse, binding: Mapping[Variable, Param], add_list: tuple[Condition, ...]
+) -> PlanStep:
     """``instantiate``'s step when ``binding`` gives every variable a constant: the same
     conditions, substituted directly (grounding's hot loop, issue 9)."""
     return PlanStep(
         use.operator,
         _fill(use.header, binding),
         tuple(_fill(c, binding) for c in use.preconditions),
-        tuple(_fill(c, binding) for c in use.add_list),
+        add_list,
         tuple(_fill(c, binding) for c in use.delete_list),
     )
 
@@ -383,9 +416,10 @@ def _instances(
     unifier: Unifier,
     terms: Universe,
     problem: PlanningProblem,
-) -> Iterator[dict[Variable, Param]]:
+) -> Iterator[dict[Variable, str]]:
     """Full bindings of ``use`` over the universe under which every precondition is reached."""
-    for binding in _join(preconditions, 0, reach, unifier, dict(use.fixed), terms.terms):
+    join = _join(preconditions, 0, reach, unifier.types, dict(use.fixed), terms.terms)
+    for binding in join:
         free = [v for v in variables if v not in binding]
         if not free:
             yield binding
@@ -402,19 +436,64 @@ def _join(
     preconditions: Sequence[Condition],
     i: int,
     reach: WorldModel,
-    unifier: Unifier,
-    binding: dict[Variable, Param],
+    types: ObjectTypes,
+    binding: dict[Variable, str],
     terms: frozenset[str],
-) -> Iterator[dict[Variable, Param]]:
-    """Bindings under which every precondition from ``i`` on is a reached condition."""
+) -> Iterator[dict[Variable, str]]:
+    """Bindings under which every precondition from ``i`` on is a reached condition.
+
+    ``world.matches`` of each precondition under ``binding``, inlined (grounding's hot loop,
+    issue 9): every value bound is a constant here, and every reached condition is ground, so
+    a variable either takes the part of the reached parameter before its text (of its type, if
+    it has one: 2.3.1) or, bound already, must give that parameter; ``-`` matches anything.
+    The candidates are the world model's, in its order, so the steps come in the same order.
+    """
     if i == len(preconditions):
         yield binding
         return
-    for extra in matches(reach, preconditions[i], unifier, binding):
-        if not extra:  # a ground precondition that holds
-            yield from _join(preconditions, i + 1, reach, unifier, binding, terms)
-        elif all(v in terms for v in extra.values() if type(v) is str):
-            yield from _join(preconditions, i + 1, reach, unifier, {**binding, **extra}, terms)
+    c = preconditions[i]
+    args: list[Param] = []
+    ground = True
+    for a in c.args:
+        if type(a) is VarRef:
+            value = binding.get(a.variable)
+            if value is None:
+                ground = False
+            else:
+                a = value + a.suffix
+        elif a is Wildcard.ANY:
+            ground = False
+        args.append(a)
+    if ground:
+        if Condition(c.name, tuple(args)) in reach:
+            yield from _join(preconditions, i + 1, reach, types, binding, terms)
+        return
+    for atom in list(reach.candidates(c.name, tuple(args))):
+        extra: dict[Variable, str] = {}
+        values: tuple[str, ...] = atom.args  # type: ignore[assignment]  # reached: ground
+        for x, q in zip(args, values, strict=True):
+            if type(x) is str:
+                if x != q:
+                    break
+            elif type(x) is VarRef:
+                v, suffix = x.variable, x.suffix
+                bound = extra.get(v)
+                if bound is not None:
+                    if bound + suffix != q:
+                        break
+                    continue
+                if suffix:
+                    if len(q) <= len(suffix) or not q.endswith(suffix):
+                        break
+                    q = q[: len(q) - len(suffix)]
+                if v.type is not None and not types.has_type(q, v.type):
+                    break
+                extra[v] = q
+        else:
+            if not extra:  # a ground precondition that holds, or only '-' left to match
+                yield from _join(preconditions, i + 1, reach, types, binding, terms)
+            elif all(v in terms for v in extra.values()):
+                yield from _join(preconditions, i + 1, reach, types, {**binding, **extra}, terms)
 
 
 def _witnesses(
@@ -431,7 +510,7 @@ def _witnesses(
 
 
 def _needed(
-    steps: Sequence[PlanStep],
+    steps: Sequence[_Made],
     goal_atoms: Iterable[Condition],
     reachable: WorldModel,
     cache: dict[Condition, list[Condition]],
@@ -450,17 +529,17 @@ def _needed(
             if i in kept:
                 continue
             kept.add(i)
-            for p in steps[i].preconditions:
+            for p in steps[i].step().preconditions:
                 for w in _witnesses(p, reachable, cache):
                     if w not in needed:
                         needed[w] = None
                         queue.append(w)
-    return [s for i, s in enumerate(steps) if i in kept], needed
+    return [s.step() for i, s in enumerate(steps) if i in kept], needed
 
 
 def _number(
     problem: PlanningProblem,
-    steps: list[PlanStep],
+    made: list[_Made],
     reachable: WorldModel,
     skipped: tuple[str, ...],
     costs: dict[str, float],
@@ -477,7 +556,7 @@ def _number(
         )
     )
     witnesses: dict[Condition, list[Condition]] = {}
-    steps, needed = _needed(steps, goal_atoms, reachable, witnesses)
+    steps, needed = _needed(made, goal_atoms, reachable, witnesses)
     atoms = tuple(needed)
     index = {a: i for i, a in enumerate(atoms)}
     tracked: list[WorldModel] = []  # made at the first DELETE condition with '-'
