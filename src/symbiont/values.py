@@ -19,6 +19,9 @@ cannot); a class derives from ``object`` alone.
 
 from __future__ import annotations
 
+import builtins
+from types import FunctionType  # imported already by re and enum
+
 TYPE_CHECKING = False  # not typing's, which ``symbiont --version`` need not import
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -134,29 +137,30 @@ def _fields_of(cls: type) -> list[Field]:
 
 def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> str:
     """The compiled methods' source: ``__init__``, ``__eq__`` and ``__hash__`` as
-    ``dataclass`` writes them, which every plan calls most (the others are closures)."""
+    ``dataclass`` writes them, which every plan calls most (the others are closures).
+
+    Field ``k`` is written ``_fk_`` and defaults are not written: classes of one shape share
+    one compiled template, renamed and given their defaults by ``_compiled``."""
     params, body = ["self"], []
-    for f in fields:
-        value = f"_dflt_{f.name}"
+    for k, f in enumerate(fields):
+        name = f"_f{k}_"
+        value = f"_dflt_{k}"
         if f.init:
+            params.append(name)
+            value = name
             if f.default_factory is not MISSING:
-                params.append(f"{f.name}=_FACTORY")
-                value = f"_factory_{f.name}() if {f.name} is _FACTORY else {f.name}"
-            else:
-                params.append(f.name if f.default is MISSING else f"{f.name}=_dflt_{f.name}")
-                value = f.name
+                value = f"_factory_{k}() if {name} is _FACTORY else {name}"
         elif f.default_factory is not MISSING:
-            value = f"_factory_{f.name}()"
+            value = f"_factory_{k}()"
         elif f.default is MISSING:
             continue  # set by __post_init__, as dataclass leaves it
-        body.append(f"  _set(self, {f.name!r}, {value})")
+        body.append(f"  _set(self, {name!r}, {value})")
     if post_init:
         body.append("  self.__post_init__()")
     lines = [f"def __init__({', '.join(params)}):", *(body or ["  pass"])]
-    compared = [f.name for f in fields if f.compare]
-    mine = "".join(f"self.{n}," for n in compared)
+    mine = "".join(f"self._f{k}_," for k, f in enumerate(fields) if f.compare)
     if eq:
-        theirs = "".join(f"other.{n}," for n in compared)
+        theirs = "".join(f"other._f{k}_," for k, f in enumerate(fields) if f.compare)
         lines += [
             "def __eq__(self, other):",
             "  if other.__class__ is self.__class__:",
@@ -166,6 +170,43 @@ def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> str:
     if hash_:
         lines += ["def __hash__(self):", f"  return hash(({mine}))"]
     return "\n".join(lines) + "\n"
+
+
+_TEMPLATES: dict[str, dict[str, Any]] = {}
+"""Source -> the code of its functions, compiled once per process: of the 30-odd classes a
+``symbiont plan`` makes, most share a shape, and compiling is most of what a class costs to
+make (start-up, issue 9)."""
+
+
+def _compiled(fields: list[Field], source: str, scope: dict[str, Any]) -> dict[str, Any]:
+    """The functions of ``source`` for ``fields``: the template's code with each ``_fk_``
+    renamed to field ``k``'s name, over ``scope``, ``__init__`` with the fields' defaults."""
+    codes = _TEMPLATES.get(source)
+    if codes is None:
+        made: dict[str, Any] = {}
+        exec(source, made)  # noqa: S102 -- the methods dataclass would compile
+        codes = _TEMPLATES[source] = {
+            k: v.__code__ for k, v in made.items() if k in ("__init__", "__eq__", "__hash__")
+        }
+    rename = {f"_f{k}_": f.name for k, f in enumerate(fields)}
+
+    def renamed(names: tuple[Any, ...]) -> tuple[Any, ...]:
+        return tuple(rename.get(n, n) if type(n) is str else n for n in names)
+
+    defaults = tuple(
+        _FACTORY if f.default_factory is not MISSING else f.default
+        for f in fields
+        if f.init and (f.default is not MISSING or f.default_factory is not MISSING)
+    )
+    out = {}
+    for name, code in codes.items():
+        code = code.replace(
+            co_varnames=renamed(code.co_varnames),
+            co_names=renamed(code.co_names),
+            co_consts=renamed(code.co_consts),
+        )
+        out[name] = FunctionType(code, scope, name, defaults if name == "__init__" else None)
+    return out
 
 
 def _methods(cls: type, fields: list[Field]) -> dict[str, Callable[..., Any]]:
@@ -264,12 +305,16 @@ def _make(cls: type[T], eq: bool) -> type[T]:
         "__eq__": eq and "__eq__" not in own,
         "__hash__": eq and not explicit_hash,  # dataclass's table, for frozen=True
     }
-    scope: dict[str, Any] = {"_set": object.__setattr__, "_FACTORY": _FACTORY}
-    for f in fields:
-        scope[f"_dflt_{f.name}"] = f.default
-        scope[f"_factory_{f.name}"] = f.default_factory
+    scope: dict[str, Any] = {
+        "__builtins__": builtins,
+        "_set": object.__setattr__,
+        "_FACTORY": _FACTORY,
+    }
+    for k, f in enumerate(fields):
+        scope[f"_dflt_{k}"] = f.default
+        scope[f"_factory_{k}"] = f.default_factory
     source = _source(fields, "__post_init__" in own, wanted["__eq__"], wanted["__hash__"])
-    exec(source, scope)  # noqa: S102 -- the methods dataclass would compile
+    scope |= _compiled(fields, source, scope)
     annotations = {f.name: f.annotation for f in fields if f.init}
     scope["__init__"].__annotations__ = {**annotations, "return": None}  # inspect.signature's
     methods |= {name: scope[name] for name, want in wanted.items() if want}
