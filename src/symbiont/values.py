@@ -135,12 +135,12 @@ def _fields_of(cls: type) -> list[Field]:
     return out
 
 
-def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> str:
-    """The compiled methods' source: ``__init__``, ``__eq__`` and ``__hash__`` as
+def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> dict[str, str]:
+    """The compiled methods' sources: ``__init__``, ``__eq__`` and ``__hash__`` as
     ``dataclass`` writes them, which every plan calls most (the others are closures).
 
-    Field ``k`` is written ``_fk_`` and defaults are not written: classes of one shape share
-    one compiled template, renamed and given their defaults by ``_compiled``."""
+    Field ``k`` is written ``_fk_`` and defaults are not written: the methods of one shape
+    share one compiled template, renamed and given their defaults by ``_compiled``."""
     params, body = ["self"], []
     for k, f in enumerate(fields):
         name = f"_f{k}_"
@@ -157,37 +157,30 @@ def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> str:
         body.append(f"  _set(self, {name!r}, {value})")
     if post_init:
         body.append("  self.__post_init__()")
-    lines = [f"def __init__({', '.join(params)}):", *(body or ["  pass"])]
+    out = {"__init__": "\n".join([f"def __init__({', '.join(params)}):", *(body or ["  pass"])])}
     mine = "".join(f"self._f{k}_," for k, f in enumerate(fields) if f.compare)
     if eq:
         theirs = "".join(f"other._f{k}_," for k, f in enumerate(fields) if f.compare)
-        lines += [
-            "def __eq__(self, other):",
-            "  if other.__class__ is self.__class__:",
-            f"    return ({mine}) == ({theirs})",
-            "  return NotImplemented",
-        ]
+        out["__eq__"] = (
+            "def __eq__(self, other):\n  if other.__class__ is self.__class__:\n"
+            f"    return ({mine}) == ({theirs})\n  return NotImplemented"
+        )
     if hash_:
-        lines += ["def __hash__(self):", f"  return hash(({mine}))"]
-    return "\n".join(lines) + "\n"
+        out["__hash__"] = f"def __hash__(self):\n  return hash(({mine}))"
+    return out
 
 
-_TEMPLATES: dict[str, dict[str, Any]] = {}
-"""Source -> the code of its functions, compiled once per process: of the 30-odd classes a
-``symbiont plan`` makes, most share a shape, and compiling is most of what a class costs to
-make (start-up, issue 9)."""
+_TEMPLATES: dict[str, Any] = {}
+"""A method's source -> its code, compiled once per process: of the 30-odd classes a
+``symbiont plan`` makes, most share the shape of a method with another, and compiling is most
+of what a class costs to make (start-up, issue 9)."""
 
 
-def _compiled(fields: list[Field], source: str, scope: dict[str, Any]) -> dict[str, Any]:
-    """The functions of ``source`` for ``fields``: the template's code with each ``_fk_``
+def _compiled(
+    fields: list[Field], sources: dict[str, str], scope: dict[str, Any]
+) -> dict[str, Any]:
+    """The methods of ``sources`` for ``fields``: each template's code with each ``_fk_``
     renamed to field ``k``'s name, over ``scope``, ``__init__`` with the fields' defaults."""
-    codes = _TEMPLATES.get(source)
-    if codes is None:
-        made: dict[str, Any] = {}
-        exec(source, made)  # noqa: S102 -- the methods dataclass would compile
-        codes = _TEMPLATES[source] = {
-            k: v.__code__ for k, v in made.items() if k in ("__init__", "__eq__", "__hash__")
-        }
     rename = {f"_f{k}_": f.name for k, f in enumerate(fields)}
 
     def renamed(names: tuple[Any, ...]) -> tuple[Any, ...]:
@@ -199,7 +192,12 @@ def _compiled(fields: list[Field], source: str, scope: dict[str, Any]) -> dict[s
         if f.init and (f.default is not MISSING or f.default_factory is not MISSING)
     )
     out = {}
-    for name, code in codes.items():
+    for name, source in sources.items():
+        code = _TEMPLATES.get(source)
+        if code is None:
+            made: dict[str, Any] = {}
+            exec(source, made)  # noqa: S102 -- the methods dataclass would compile
+            code = _TEMPLATES[source] = made[name].__code__
         code = code.replace(
             co_varnames=renamed(code.co_varnames),
             co_names=renamed(code.co_names),
