@@ -24,6 +24,8 @@ def test_the_settled_table() -> None:
         ("SIGTERM", 143),
     ]
     assert ExitCode.NO_PLAN is ExitCode.ABORTED
+    # written as numbers, so that ``symbiont`` need not import ``signal`` (start-up)
+    assert ExitCode.SIGINT == 128 + signal.SIGINT and ExitCode.SIGTERM == 128 + signal.SIGTERM
 
 
 def test_the_docs_table_is_the_code_table() -> None:

@@ -19,8 +19,12 @@ signal). Only ``completed`` exits 0.
 
 from __future__ import annotations
 
-import signal
 from enum import IntEnum, StrEnum
+
+_SIGINT, _SIGTERM = 2, 15
+"""``signal.SIGINT`` and ``signal.SIGTERM`` (the same on every platform Python runs on;
+``tests/test_exitcodes.py`` checks): ``signal`` makes three enums at import, which every
+command would pay for at start-up (issue 9)."""
 
 
 class ExitCode(IntEnum):
@@ -36,15 +40,15 @@ class ExitCode(IntEnum):
     """Bad input: an input file, a flag or an answer that cannot be used, with its place."""
     ENVIRONMENT = 3
     """The environment failed: disk full, an unwritable output, a module not installed."""
-    SIGINT = 128 + signal.SIGINT
+    SIGINT = 128 + _SIGINT
     """Interrupted by SIGINT (Ctrl-C): 130."""
-    SIGTERM = 128 + signal.SIGTERM
+    SIGTERM = 128 + _SIGTERM
     """Interrupted by SIGTERM: 143."""
 
     @classmethod
     def interrupted_by(cls, signum: int) -> ExitCode:
         """The status of a run interrupted by signal ``signum`` (SIGTERM for any other)."""
-        return cls.SIGINT if signum == signal.SIGINT else cls.SIGTERM
+        return cls.SIGINT if signum == _SIGINT else cls.SIGTERM
 
 
 class Outcome(StrEnum):
@@ -57,7 +61,7 @@ class Outcome(StrEnum):
     INTERRUPTED = "interrupted"
     """A signal stopped the run (SIGINT or SIGTERM)."""
 
-    def exit_code(self, signum: int = signal.SIGINT) -> ExitCode:
+    def exit_code(self, signum: int = _SIGINT) -> ExitCode:
         """The exit status of a run that ended so (``signum``: the signal that interrupted)."""
         if self is Outcome.COMPLETED:
             return ExitCode.OK

@@ -23,12 +23,12 @@ TYPE_CHECKING = False  # not typing's (start-up, issue 9)
 if TYPE_CHECKING:
     from typing import Any
 
-_BARE = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
+BARE = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
 _SCALAR_END = " \t,]#"
 
 
 def _bare(key: str) -> bool:
-    return bool(key) and all(c in _BARE for c in key)
+    return bool(key) and all(c in BARE for c in key)
 
 
 def _printable(text: str) -> bool:

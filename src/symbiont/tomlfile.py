@@ -51,9 +51,9 @@ else:
 
 Path = tuple[str | int, ...]
 
-_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+_BARE_KEY = plaintoml.BARE
 _SPACE = " \t"
-_SCALAR = re.compile(r"[^,\]}\r\n#]*")
+_SCALAR_END = ",]}\r\n#"
 # compiled when first needed (start-up, issue 9): only bad input needs these
 _LONG_DIGITS = r"[0-9_]{4300,}"
 _DECODE_PLACE = r"\(at line (\d+), column (\d+)\)$"
@@ -258,8 +258,10 @@ class TomlPlaces:
                 parts.append((tomllib.loads(f"k = {text[i:end]}")["k"], start))
                 i = end
             else:
-                m = _BARE_KEY.match(text, i)
-                end = m.end() if m else i + 1
+                end = i
+                while end < len(text) and text[end] in _BARE_KEY:
+                    end += 1
+                end = max(end, i + 1)
                 parts.append((text[i:end], start))
                 i = end
             i = self._skip(i, False)
@@ -302,8 +304,9 @@ class TomlPlaces:
                 if i < n and text[i] == ",":
                     i = self._skip(i + 1, False)
             return i + 1
-        m = _SCALAR.match(text, i)
-        end = m.end() if m else i
+        end = i
+        while end < n and text[end] not in _SCALAR_END:
+            end += 1
         while end > i and text[end - 1] in _SPACE:
             end -= 1
         return end

@@ -67,7 +67,10 @@ def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) ->
         assert "symbiont.schema" not in loaded and "difflib" not in loaded
         # its values are made by symbiont.values, not dataclasses (with inspect, ast, dis...);
         # job.toml is read by symbiont.plaintoml, not tomllib (with typing, datetime, string)
-        assert not {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime"} & loaded
+        assert (
+            not {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime", "signal"}
+            & loaded
+        )
 
 
 def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
@@ -78,7 +81,9 @@ def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
     )
     loaded = _loaded(code)
     assert _heavy(loaded) == {"symbiont.planning.search"}
-    assert not {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime"} & loaded
+    assert (
+        not {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime", "signal"} & loaded
+    )
 
 
 @pytest.mark.parametrize("flag", ["--help", "--version"])

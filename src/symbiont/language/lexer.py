@@ -17,8 +17,9 @@ from symbiont.errors import InputError
 from symbiont.limits import limits, long_line
 
 _TOKEN = re.compile(r"[(),]|[^ \t\r\n\f\v(),]+")
-_FORBIDDEN = re.compile(r"[^!-~]|[,#()*]")
-"""What 2.2.1's alphachar is not: printable ASCII except space, comma, '#', '(', ')', '*'."""
+_FORBIDDEN = r"[^!-~]|[,#()*]"
+"""What 2.2.1's alphachar is not: printable ASCII except space, comma, '#', '(', ')', '*'
+(compiled only for a text that has one: start-up, issue 9)."""
 
 
 class TokenKind(enum.Enum):
@@ -187,7 +188,9 @@ class Source:
 
 def forbidden_char(text: str, start: int = 0) -> int:
     """Index of the first character of ``text[start:]`` not allowed in an identifier, or -1."""
-    m = _FORBIDDEN.search(text, start)
+    if text.isascii() and text.isprintable() and not any(c in text for c in " ,#()*"):
+        return -1  # printable ASCII, and none of 2.2.1's exclusions
+    m = re.compile(_FORBIDDEN).search(text, start)
     return -1 if m is None else m.start()
 
 
