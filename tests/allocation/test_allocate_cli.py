@@ -153,3 +153,22 @@ def test_no_plan_exits_1(tmp_path: Path) -> None:
         "--resources", str(EXAMPLES / "cranfield" / "resources.toml"),
     )  # fmt: skip
     assert proc.returncode == 1 and "no plan for Assembled(Benchmark)" in proc.stderr
+
+
+def test_a_p_success_so_small_its_square_underflows_is_refused_not_a_crash(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Found by the bad-input fuzzer (seed 17, case 3754): p_success = 1e-320 made the
+    variance's p**2 zero (ZeroDivisionError, exit 70)."""
+    text = (EXAMPLES / "cranfield" / "resources.toml").read_text()
+    text = text.replace(
+        "Release = { mean_s = 2.0, spread_s = 0.5, p_success = 0.99 }",
+        "Release = { mean_s = 2.0, spread_s = 0.5, p_success = 1e-320 }",
+        1,
+    )
+    assert "1e-320" in text
+    (tmp_path / "resources.toml").write_text(text)
+    out = allocation(capsys, "--resources", str(tmp_path / "resources.toml"))
+    releases = [a for a in out["assignments"] if a["subtask"].startswith("Release")]
+    assert releases and all(a["resource"] == "robot" for a in releases)
+    assert all("more than 50" in a["reason"] for a in releases)

@@ -73,6 +73,6 @@ def estimate(subtask: Subtask, resource: Resource) -> Estimate:
                 f" more than {MAX_ATTEMPTS:g})"
             )
         expected += c.mean_s / p
-        variance += c.spread_s**2 / p + c.mean_s**2 * (1 - p) / p**2
+        variance += c.spread_s**2 / p + (c.mean_s / p) ** 2 * (1 - p)  # p**2 may underflow
         p_all *= p
     return Estimate(resource.name, expected, math.sqrt(variance), p_all, blocked, refused)
