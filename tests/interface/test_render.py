@@ -1,8 +1,10 @@
 """``plan --tree`` draws the task tree as rich's ``Tree`` does, without importing rich for it
-(start-up, issue 9): the same text on every example job and on random trees."""
+(start-up, issue 9): the same text on every example job and on random trees; ``plan --format
+json`` writes what ``json.dumps(..., indent=1)`` writes, without the json package."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -12,6 +14,7 @@ from hypothesis import strategies as st
 from symbiont.interface import render
 from symbiont.job import load_job, read_job_file
 from symbiont.planners import PLANNERS
+from symbiont.planning.emt import build_emt
 from symbiont.planning.task_tree import build_task_tree
 
 from conftest import REPO
@@ -46,3 +49,32 @@ def test_a_tree_that_needs_no_wrapping_is_drawn_as_rich_draws_it(
     lines = render._tree_lines(root)
     if all(len(line) <= width and line.count(":") < 2 for line in lines):
         assert "".join(line + "\n" for line in lines) == render._rich_tree_text(root, width)
+
+
+JSON_LEAVES = st.one_of(
+    st.none(), st.booleans(), st.integers(), st.text(), st.floats(allow_nan=True)
+)
+JSON_VALUES = st.recursive(
+    JSON_LEAVES,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4),
+        st.lists(inner, max_size=3).map(tuple),
+        st.dictionaries(st.text(max_size=5), inner, max_size=4),
+        st.dictionaries(st.integers(), inner, min_size=1, max_size=2),
+    ),
+    max_leaves=20,
+)
+
+
+@settings(max_examples=500, deadline=None)
+@given(JSON_VALUES)
+def test_json_text_is_json_dumps_indented(value: object) -> None:
+    assert render.json_text(value) == json.dumps(value, indent=1)
+
+
+def test_the_plan_json_is_json_dumps_indented() -> None:
+    job = load_job(read_job_file(REPO / "examples" / "cranfield"))
+    result = PLANNERS["goalstack"].plan(job.problem)
+    emt = build_emt(result.steps)
+    data = render.plan_json(result, emt, build_task_tree(job.name, result.steps, job.groupings))
+    assert render.json_text(data) == json.dumps(data, indent=1)

@@ -14,6 +14,12 @@ HEAVY = ("symbiont.allocation", "symbiont.search", "symbiont.planning.search", "
          "symbiont.monitoring", "symbiont.execution", "symbiont.bus", "rich", "matplotlib",
          "pddl", "lark")  # fmt: skip
 
+NOT_ON_THE_PLAN_PATH = {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime"}
+"""Modules ``symbiont plan`` does without: its values are made by ``symbiont.values``, not
+dataclasses (with inspect, ast, dis...); job.toml is read by ``symbiont.plaintoml``, not tomllib
+(with typing, datetime, string); exit statuses need no ``signal``, JSON no ``json`` package."""
+NOT_ON_THE_PLAN_PATH |= {"signal", "json"}
+
 
 def _loaded(code: str) -> set[str]:
     probe = f"{code}\nimport sys\nprint('\\n'.join(sys.modules))"
@@ -65,12 +71,7 @@ def test_planning_commands_load_no_subsystem_they_do_not_use(argv: list[str]) ->
         others = ("allocate_command", "run_command", "capabilities_command", "bus_commands")
         assert not {m for m in loaded if m.rsplit(".", 1)[-1] in others}
         assert "symbiont.schema" not in loaded and "difflib" not in loaded
-        # its values are made by symbiont.values, not dataclasses (with inspect, ast, dis...);
-        # job.toml is read by symbiont.plaintoml, not tomllib (with typing, datetime, string)
-        assert (
-            not {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime", "signal"}
-            & loaded
-        )
+        assert not NOT_ON_THE_PLAN_PATH & loaded
 
 
 def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
@@ -81,9 +82,7 @@ def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
     )
     loaded = _loaded(code)
     assert _heavy(loaded) == {"symbiont.planning.search"}
-    assert (
-        not {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime", "signal"} & loaded
-    )
+    assert not NOT_ON_THE_PLAN_PATH & loaded
 
 
 @pytest.mark.parametrize("flag", ["--help", "--version"])

@@ -269,9 +269,7 @@ def _plan(args: argparse.Namespace) -> int:
     emt = build_emt(result.steps)
     tree = build_task_tree(job.name, result.steps, job.groupings)
     if args.format == "json":
-        import json
-
-        text = json.dumps(render.plan_json(result, emt, tree, args.emt_rows), indent=1) + "\n"
+        text = render.json_text(render.plan_json(result, emt, tree, args.emt_rows)) + "\n"
     else:
         parts = [render.plan_text(result)]
         if args.emt:

@@ -8,7 +8,7 @@ coverage of an EMT (3.2.1) is a table per row or per condition type, and a total
 from __future__ import annotations
 
 import io
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
@@ -222,3 +222,68 @@ def plan_json(
         "continuing_spans": continuing_spans_json(emt),
         "task_tree": tree_json(tree),
     }
+
+
+class _NotPlain(Exception):
+    """A value ``json_text`` leaves to ``json.dumps``."""
+
+
+def json_text(value: object) -> str:
+    """``json.dumps(value, indent=1)``, the same text, for JSON made of dicts with string keys,
+    lists, strings, integers, booleans and None (anything else: ``json.dumps`` itself).
+
+    ``symbiont plan --format json`` writes its plan so: ``json.dumps`` indents in pure Python,
+    and importing the ``json`` package costs more than writing the Cranfield plan (issue 9).
+    """
+    out: list[str] = []
+    try:
+        from _json import encode_basestring_ascii as quote
+    except ImportError:  # a Python without the accelerator: json's own
+        from json.encoder import encode_basestring_ascii as quote
+    try:
+        _json_into(value, out, "\n", quote)
+    except _NotPlain:
+        import json
+
+        return json.dumps(value, indent=1)
+    return "".join(out)
+
+
+def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str], str]) -> None:
+    kind = type(value)
+    if kind is str:
+        out.append(quote(value))  # type: ignore[arg-type]
+    elif kind is dict:
+        if not value:
+            out.append("{}")
+            return
+        inner = newline + " "
+        sep = "{" + inner
+        for k, v in value.items():  # type: ignore[attr-defined]
+            if type(k) is not str:
+                raise _NotPlain
+            out.append(sep)
+            out.append(quote(k))
+            out.append(": ")
+            _json_into(v, out, inner, quote)
+            sep = "," + inner
+        out.append(newline + "}")
+    elif kind is list or kind is tuple:
+        if not value:
+            out.append("[]")
+            return
+        inner = newline + " "
+        sep = "[" + inner
+        for v in value:  # type: ignore[attr-defined]
+            out.append(sep)
+            _json_into(v, out, inner, quote)
+            sep = "," + inner
+        out.append(newline + "]")
+    elif value is None:
+        out.append("null")
+    elif kind is bool:
+        out.append("true" if value else "false")
+    elif kind is int:
+        out.append(int.__repr__(value))
+    else:
+        raise _NotPlain
