@@ -22,22 +22,9 @@ from symbiont.bus.messages import (
     SubtaskFailed,
 )
 
-from webrun import DROP_LEVER, WebRun, chromium, launch
+from webrun import DROP_LEVER, WebRun, chromium_browser  # noqa: F401 (the browser fixture)
 
 pytestmark = pytest.mark.slow
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    chromium()
-    from playwright.sync_api import expect, sync_playwright
-
-    expect.set_options(timeout=30_000)  # a loaded machine is slow; nothing here is timed
-
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
 
 
 @pytest.fixture

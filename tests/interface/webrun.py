@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 import threading
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -93,3 +94,17 @@ def chromium() -> str:
 
 def launch(playwright: Any) -> Any:
     return playwright.chromium.launch(executable_path=chromium(), args=["--no-sandbox"])
+
+
+@pytest.fixture(scope="module", name="browser")
+def chromium_browser() -> Iterator[Any]:
+    """The ``browser`` fixture: Debian's Chromium for a test module (imported there)."""
+    chromium()
+    from playwright.sync_api import expect, sync_playwright
+
+    expect.set_options(timeout=30_000)  # a loaded machine is slow; nothing here is timed
+
+    with sync_playwright() as p:
+        b = launch(p)
+        yield b
+        b.close()

@@ -62,3 +62,4 @@ class WebInterface:
 
     def stop(self) -> None:
         self.server.stop()
+        self.hub.stop()

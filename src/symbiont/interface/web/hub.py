@@ -3,7 +3,10 @@
 ``Hub`` lives between two threads: the run's (a bus sink, ``sink``, gives it each message as
 it is sent) and the web server's (each browser's websocket ``connect``s, and its actions come
 in through ``act``). It keeps the whole conversation so that a browser that connects late,
-or reloads, is shown everything from the start; it knows nothing of the terminal.
+or reloads, is shown everything from the start; it knows nothing of the terminal. Sensor
+readings are the exception (issue 11): they are neither forwarded nor kept one by one, but
+given to a ``ReadingsView`` that sends the latest of each sensor at most 4 times a second
+(``symbiont.interface.web.readings``), and to a browser when it connects.
 
 Control (Section 4's one human at the cell): the first browser session to connect controls
 the run; the same session (a reload: the cookie is kept) still does; another browser is
@@ -22,7 +25,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from symbiont.bus.messages import Message, to_json
+from symbiont.bus.messages import Message, SensorReading, to_json
+from symbiont.interface.web.readings import ReadingsView
+from symbiont.monitoring.intake import DEFAULT_STALE_S
 
 Action = dict[str, Any]
 
@@ -55,24 +60,43 @@ class Hub:
         self.bench = bench
         self.acks: dict[int, float] = {}
         """With ``bench``: when each message's ``_ack`` came back (``time.perf_counter``)."""
+        self.readings = ReadingsView(self._send_all, config.get("stale_s") or DEFAULT_STALE_S)
+        """The sensors' latest readings, sent throttled (not kept among the frames)."""
 
     # -- from the run's thread ---------------------------------------------------------------
 
     def sink(self, message: Message) -> None:
-        """A bus sink: pass every message to every browser."""
+        """A bus sink: pass every message to every browser; a reading to the readings view."""
+        if isinstance(message, SensorReading):
+            self.readings.take(message)
+            return
+        self.readings.seen(message.time_s)
         self.broadcast(to_json(message))
 
     def broadcast(self, frame: str) -> None:
+        """Send ``frame`` to every browser, and keep it for those that connect later."""
         with self._lock:
             self._frames.append(frame)
             clients = list(self._clients.values())
         for c in clients:
             c.loop.call_soon_threadsafe(c.queue.put_nowait, frame)
 
+    def _send_all(self, frame: str) -> None:
+        """Send ``frame`` to the browsers connected now, without keeping it."""
+        with self._lock:
+            clients = list(self._clients.values())
+        for c in clients:
+            c.loop.call_soon_threadsafe(c.queue.put_nowait, frame)
+
     def finish(self, summary: dict[str, Any]) -> None:
-        """The run ended: show its summary (and the links to its files)."""
+        """The run ended: show its last readings, its summary (and the links to its files)."""
         self.finished = True
+        self.readings.flush()
         self.broadcast(json.dumps({"ui": "summary", "summary": summary, "files": self.files}))
+
+    def stop(self) -> None:
+        """The page is no longer served: the readings view's thread ends."""
+        self.readings.stop()
 
     # -- from the server's thread ------------------------------------------------------------
 
@@ -90,6 +114,9 @@ class Hub:
             q.put_nowait(self._hello(session))
             for f in self._frames:
                 q.put_nowait(f)
+            readings = self.readings.frame()
+            if readings is not None:
+                q.put_nowait(readings)
             self._clients[cid] = _Client(session, loop, q)
         return cid, q
 

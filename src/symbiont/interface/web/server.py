@@ -3,7 +3,8 @@
     GET /            the page (static HTML/CSS/JS shipped in the package; nothing fetched)
     GET /static/...  its script and style
     GET /files/KIND  the run's report, Gantt chart or event log, once written
-    WS  /ws          every bus message as JSON, then live; the browser's actions back
+    WS  /ws          every bus message as JSON, then live (readings: the throttled view of
+                     ``readings.py``); the browser's actions back
 
 Safe by default: it binds 127.0.0.1 unless told otherwise; with a token (required for any
 other host, generated when not given) every request and websocket must carry it -- as

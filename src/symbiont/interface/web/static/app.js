@@ -29,6 +29,7 @@ const S = {
   discrepancy: {},      // subtask id -> the last Discrepancy
   incidents: [], t: 0, t0: null, expected: null, finished: false, overrides: {},
   stepBase: 0, summary: null, files: {}, names: {},
+  readings: null,       // the latest "readings" frame: each sensor's latest, throttled by the server
 };
 
 // -- the connection -----------------------------------------------------------------------
@@ -46,7 +47,7 @@ function reconnect() { if (ws.readyState === WebSocket.CLOSED) { reset(); connec
 function reset() {
   Object.assign(S, { steps: [], subtasks: [], assignments: {}, done: new Set(), current: null,
     started: {}, bars: [], world: new Set(), changed: null, pending: {}, discrepancy: {},
-    incidents: [], stepBase: 0, names: {} });
+    incidents: [], stepBase: 0, names: {}, readings: null });
   $("plan").replaceChildren(); $("incidents").replaceChildren();
 }
 function send(action) {
@@ -78,6 +79,10 @@ function interfaceFrame(m) {
       : (had ? "another browser took control: this one is read-only now" : ""));
   } else if (m.ui === "notice") notice(m.text);
   else if (m.ui === "summary") { S.summary = m.summary; S.files = m.files; S.finished = true; }
+  else if (m.ui === "readings") {
+    if (S.readings && m.received < S.readings.received) return;   // an older frame overtaken
+    S.readings = m; S.t = Math.max(S.t, m.now_s);
+  }
 }
 
 function setState(s) { S.state = s; }
@@ -230,7 +235,7 @@ function render() {
   renderQuestion();
   renderWork();
   for (const [flag, part] of [["plan", renderPlan], ["status", renderStatus], ["gantt", renderGantt],
-    ["world", renderWorld], ["incidents", renderIncidents], [null, renderSummary]]) {
+    ["world", renderWorld], ["incidents", renderIncidents], [null, renderSensors], [null, renderSummary]]) {
     if (flag === "status" && dirty.plan) continue;
     if (flag && !dirty[flag]) continue;
     try { part(); } catch (e) { console.error(e); }   // one part's failure leaves the others live
@@ -454,6 +459,24 @@ function renderIncidents() {
     el("span", { class: "when", text: i.t !== undefined ? `${fmt(i.t)} s ` : "" }),
     el("strong", { text: `[${i.kind}] ` }), el("span", { text: i.text }),
     el("span", { class: "then", text: (i.decision ? `; human: ${i.decision}` : "") + (i.recovery ? `; ${i.recovery}` : "") }))));
+}
+
+const reading = (v) => (Array.isArray(v) ? v.map((x) => x.toFixed(1)).join(", ")
+  : typeof v === "number" && !Number.isInteger(v) ? v.toFixed(2) : String(v));
+let sensorsShown = null;
+function renderSensors() {
+  // the latest of each sensor as the server last sent them (at most 4 times a second), with
+  // its age at that job time; older than the Monitor's staleness limit it is unknown to the
+  // Monitor, and marked stale
+  const r = S.readings;
+  $("sensors").hidden = !r;
+  if (!r || r === sensorsShown) return;
+  sensorsShown = r;
+  $("sensor-rows").replaceChildren(...r.sensors.map((s) =>
+    el("tr", { "data-testid": `sensor-${s.sensor}`, class: s.stale ? "stale" : "" },
+      el("th", { scope: "row", text: s.sensor }), el("td", { "data-testid": "sensor-value", text: reading(s.value) }),
+      el("td", { "data-testid": "sensor-age", text: `${fmt(s.age_s)} s` + (s.stale ? " · stale" : "") }))));
+  $("sensors-note").textContent = `${r.received} readings; stale after ${fmt(r.stale_s)} s of job time`;
 }
 
 let summaryShown = false;
