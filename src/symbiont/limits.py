@@ -80,10 +80,16 @@ _BRACKETS = {"toml": r"""[\[\]{}"'#\n\\]""", "pddl": r"[()\n;]"}
 """The scanned characters of each kind, compiled when first used (start-up, issue 9)."""
 
 
+_OPENING = {"toml": "[{", "pddl": "("}
+
+
 def too_deep(text: str, kind: str, max_depth: int) -> int | None:
     """The offset of the bracket that opens one level deeper than ``max_depth`` in a TOML
     (``[ ] { }``) or PDDL (``( )``) text, outside strings and comments; ``None`` if none.
-    Linear: one regular-expression scan over the brackets, quotes and comment marks."""
+    Linear: one regular-expression scan over the brackets, quotes and comment marks, made
+    only when the text has more opening brackets than ``max_depth`` (start-up, issue 9)."""
+    if sum(text.count(b) for b in _OPENING[kind]) <= max_depth:
+        return None  # no bracket can open deeper than the number of opening brackets
     depth = 0
     quote = ""
     comment = False

@@ -80,7 +80,12 @@ class Source:
     def __init__(self, name: str, text: str) -> None:
         self.name = name
         self.text = text
-        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        starts = [0]
+        at = text.find("\n")
+        while at >= 0:
+            starts.append(at + 1)
+            at = text.find("\n", at + 1)
+        self._line_starts = starts
 
     @classmethod
     def read(
@@ -188,7 +193,8 @@ class Source:
 
 def forbidden_char(text: str, start: int = 0) -> int:
     """Index of the first character of ``text[start:]`` not allowed in an identifier, or -1."""
-    if text.isascii() and text.isprintable() and not any(c in text for c in " ,#()*"):
+    rest = text[start:] if start else text
+    if rest.isascii() and rest.isprintable() and not any(c in rest for c in " ,#()*"):
         return -1  # printable ASCII, and none of 2.2.1's exclusions
     m = re.compile(_FORBIDDEN).search(text, start)
     return -1 if m is None else m.start()
