@@ -57,6 +57,9 @@ class ReadingsView:
         self._latest: dict[str, SensorReading] = {}
         self._now = 0.0
         self._wake = threading.Condition()
+        self._order = threading.Lock()
+        """Held from taking a frame to sending it, so frames go out in the order taken (before
+        ``_wake``; never while the hub's lock is held)."""
         self._due = False
         self._sent_at = -float("inf")
         self._stopping = False
@@ -96,11 +99,12 @@ class ReadingsView:
 
     def flush(self) -> None:
         """Send the frame now if a reading is waiting for one (the run's end)."""
-        with self._wake:
-            if not self._due:
-                return
-            frame = self._sent()
-        self.send(frame)
+        with self._order:
+            with self._wake:
+                if not self._due:
+                    return
+                frame = self._sent()
+            self.send(frame)
 
     def stop(self) -> None:
         """End the pacing thread."""
@@ -122,8 +126,12 @@ class ReadingsView:
                 if wait > 0:
                     self._wake.wait(wait)  # readings of the burst gather meanwhile
                     continue
-                frame = self._sent()
-            self.send(frame)
+            with self._order:
+                with self._wake:
+                    if not self._due:  # flushed meanwhile
+                        continue
+                    frame = self._sent()
+                self.send(frame)
 
     def _sent(self) -> str:
         """The frame, counted as sent (the lock held)."""
