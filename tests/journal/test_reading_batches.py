@@ -4,6 +4,9 @@ journalled in batches"): consecutive readings are one line, read back one messag
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -13,6 +16,7 @@ from hypothesis import strategies as st
 from symbiont.bus.errors import EventLogError, SimulatedCrash
 from symbiont.bus.log import (
     BATCH_BYTES,
+    CRASH_ENV,
     EventLog,
     SyncPolicy,
     decode_line,
@@ -206,3 +210,32 @@ def test_symbiont_log_reads_a_batched_journal_as_the_same_messages_one_a_line(
         shown.append(capsys.readouterr().out)
     assert shown[0] == shown[1]
     assert "not ended (the log stops here)" in shown[0]
+
+
+def test_a_real_kill_inside_a_batch_leaves_the_journal_whole_to_the_batchs_end(
+    tmp_path: Path,
+) -> None:
+    """SIGKILL by the hook at message 5, a reading held in a batch: the kill comes once the
+    batch's line is written (before the message that closed it), and the journal reads whole."""
+    script = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "sys.path.insert(0, sys.argv[2])\n"
+        "from test_reading_batches import dispatch, reading\n"
+        "from symbiont.bus.log import EventLog\n"
+        "log = EventLog.create('j', Path(sys.argv[1]))\n"
+        "log.write(dispatch(0.0))\n"
+        "for i in range(6):\n"
+        "    log.write(reading(i))\n"
+        "log.write(dispatch(3.0, 2))\n"
+        "print('not killed')\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script, str(tmp_path), str(Path(__file__).parent)],
+        env={**os.environ, CRASH_ENV: "5"}, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == -9, done.stdout + done.stderr
+    (log,) = tmp_path.glob("*.jsonl")
+    journal = read_journal(log)
+    assert journal.torn == "" and journal.events == (dispatch(0.0), *(reading(i) for i in range(6)))
+    assert len(lines_of(log)) == 2
