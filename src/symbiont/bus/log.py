@@ -78,8 +78,9 @@ from symbiont.bus.messages.codec import _malformed  # one wording of malformed J
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 CRASH_ENV = "SYMBIONT_CRASH_AFTER_MESSAGE"
-"""The test hook: kill this process with SIGKILL right after journal line k is written
-(``k``), or raise ``SimulatedCrash`` there (``raise:k``, for tests that run in process)."""
+"""The test hook: kill this process with SIGKILL right after the journal line holding message
+k is written (``k``; a batch's line holds several), or raise ``SimulatedCrash`` there
+(``raise:k``, for tests that run in process)."""
 
 SYNC_MODES = ("dispatch", "every", "batch", "none")
 
