@@ -170,38 +170,48 @@ def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> dict
     return out
 
 
-_TEMPLATES: dict[str, Any] = {}
-"""A method's source -> its code, compiled once per process: of the 30-odd classes a
-``symbiont plan`` makes, most share the shape of a method with another, and compiling is most
-of what a class costs to make (start-up, issue 9)."""
+_TEMPLATES: dict[tuple[object, ...], dict[str, Any]] = {}
+"""A shape of fields -> the code of its methods, compiled once per process: of the 30-odd
+classes a ``symbiont plan`` makes, most share a shape with another, and compiling is most of
+what a class costs to make (start-up, issue 9)."""
+_SOURCES: dict[str, Any] = {}
+"""A method's source -> its code: one method is shared by more shapes than a class is."""
 
 
 def _compiled(
-    fields: list[Field], sources: dict[str, str], scope: dict[str, Any]
+    fields: list[Field], shape: tuple[bool, bool, bool], scope: dict[str, Any]
 ) -> dict[str, Any]:
-    """The methods of ``sources`` for ``fields``: each template's code with each ``_fk_``
-    renamed to field ``k``'s name, over ``scope``, ``__init__`` with the fields' defaults."""
-    rename = {f"_f{k}_": f.name for k, f in enumerate(fields)}
-
-    def renamed(names: tuple[Any, ...]) -> tuple[Any, ...]:
-        return tuple(rename.get(n, n) if type(n) is str else n for n in names)
-
+    """The methods of ``_source(fields, *shape)`` for ``fields``: each template's code with
+    each ``_fk_`` renamed to field ``k``'s name, over ``scope``, ``__init__`` with the fields'
+    defaults."""
+    key = (
+        tuple(
+            (f.init, f.default_factory is MISSING, f.default is MISSING, f.compare) for f in fields
+        ),
+        *shape,
+    )
+    codes = _TEMPLATES.get(key)
+    if codes is None:
+        codes = _TEMPLATES[key] = {}
+        for name, source in _source(fields, *shape).items():
+            code = _SOURCES.get(source)
+            if code is None:
+                made: dict[str, Any] = {}
+                exec(source, made)  # noqa: S102 -- the methods dataclass would compile
+                code = _SOURCES[source] = made[name].__code__
+            codes[name] = code
+    get = {f"_f{k}_": f.name for k, f in enumerate(fields)}.get
     defaults = tuple(
         _FACTORY if f.default_factory is not MISSING else f.default
         for f in fields
         if f.init and (f.default is not MISSING or f.default_factory is not MISSING)
     )
     out = {}
-    for name, source in sources.items():
-        code = _TEMPLATES.get(source)
-        if code is None:
-            made: dict[str, Any] = {}
-            exec(source, made)  # noqa: S102 -- the methods dataclass would compile
-            code = _TEMPLATES[source] = made[name].__code__
+    for name, code in codes.items():
         code = code.replace(
-            co_varnames=renamed(code.co_varnames),
-            co_names=renamed(code.co_names),
-            co_consts=renamed(code.co_consts),
+            co_varnames=tuple([get(n, n) for n in code.co_varnames]),
+            co_names=tuple([get(n, n) for n in code.co_names]),
+            co_consts=tuple([get(n, n) if type(n) is str else n for n in code.co_consts]),
         )
         out[name] = FunctionType(code, scope, name, defaults if name == "__init__" else None)
     return out
@@ -311,8 +321,8 @@ def _make(cls: type[T], eq: bool) -> type[T]:
     for k, f in enumerate(fields):
         scope[f"_dflt_{k}"] = f.default
         scope[f"_factory_{k}"] = f.default_factory
-    source = _source(fields, "__post_init__" in own, wanted["__eq__"], wanted["__hash__"])
-    scope |= _compiled(fields, source, scope)
+    shape = ("__post_init__" in own, wanted["__eq__"], wanted["__hash__"])
+    scope |= _compiled(fields, shape, scope)
     annotations = {f.name: f.annotation for f in fields if f.init}
     scope["__init__"].__annotations__ = {**annotations, "return": None}  # inspect.signature's
     methods |= {name: scope[name] for name, want in wanted.items() if want}
