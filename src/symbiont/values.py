@@ -170,36 +170,30 @@ def _source(fields: list[Field], post_init: bool, eq: bool, hash_: bool) -> dict
     return out
 
 
-_TEMPLATES: dict[tuple[object, ...], dict[str, Any]] = {}
-"""A shape of fields -> the code of its methods, compiled once per process: of the 30-odd
-classes a ``symbiont plan`` makes, most share a shape with another, and compiling is most of
-what a class costs to make (start-up, issue 9)."""
+_TEMPLATES: dict[tuple[object, ...], dict[str, str]] = {}
+"""A shape of fields -> the sources of its methods."""
 _SOURCES: dict[str, Any] = {}
-"""A method's source -> its code: one method is shared by more shapes than a class is."""
+"""A method's source -> its code, compiled once per process: of the 30-odd classes a
+``symbiont plan`` makes, most share the shape of a method with another, and compiling is most
+of what a class costs to make (start-up, issue 9)."""
 
 
 def _compiled(
-    fields: list[Field], shape: tuple[bool, bool, bool], scope: dict[str, Any]
+    made_cls: type, fields: list[Field], shape: tuple[bool, bool, bool], scope: dict[str, Any]
 ) -> dict[str, Any]:
     """The methods of ``_source(fields, *shape)`` for ``fields``: each template's code with
     each ``_fk_`` renamed to field ``k``'s name, over ``scope``, ``__init__`` with the fields'
-    defaults."""
+    defaults. An ``__eq__`` or ``__hash__`` not compiled yet is compiled when first called
+    (a plan compares and hashes three of its 30-odd value classes: start-up, issue 9)."""
     key = (
         tuple(
             (f.init, f.default_factory is MISSING, f.default is MISSING, f.compare) for f in fields
         ),
         *shape,
     )
-    codes = _TEMPLATES.get(key)
-    if codes is None:
-        codes = _TEMPLATES[key] = {}
-        for name, source in _source(fields, *shape).items():
-            code = _SOURCES.get(source)
-            if code is None:
-                made: dict[str, Any] = {}
-                exec(source, made)  # noqa: S102 -- the methods dataclass would compile
-                code = _SOURCES[source] = made[name].__code__
-            codes[name] = code
+    sources = _TEMPLATES.get(key)
+    if sources is None:
+        sources = _TEMPLATES[key] = _source(fields, *shape)
     get = {f"_f{k}_": f.name for k, f in enumerate(fields)}.get
     defaults = tuple(
         _FACTORY if f.default_factory is not MISSING else f.default
@@ -207,14 +201,44 @@ def _compiled(
         if f.init and (f.default is not MISSING or f.default_factory is not MISSING)
     )
     out = {}
-    for name, code in codes.items():
-        code = code.replace(
-            co_varnames=tuple([get(n, n) for n in code.co_varnames]),
-            co_names=tuple([get(n, n) for n in code.co_names]),
-            co_consts=tuple([get(n, n) if type(n) is str else n for n in code.co_consts]),
-        )
-        out[name] = FunctionType(code, scope, name, defaults if name == "__init__" else None)
+    for name, source in sources.items():
+        if name == "__init__" or source in _SOURCES:
+            out[name] = _function(name, source, get, scope, defaults)
+        else:
+            out[name] = _when_called(made_cls, name, source, get, scope)
     return out
+
+
+def _function(
+    name: str, source: str, get: Callable[[str, str], str], scope: dict[str, Any], defaults: Any
+) -> Any:
+    """The method ``name`` of the template ``source``, its ``_fk_`` renamed by ``get``."""
+    code = _SOURCES.get(source)
+    if code is None:
+        made: dict[str, Any] = {}
+        exec(source, made)  # noqa: S102 -- the methods dataclass would compile
+        code = _SOURCES[source] = made[name].__code__
+    code = code.replace(
+        co_varnames=tuple([get(n, n) for n in code.co_varnames]),
+        co_names=tuple([get(n, n) for n in code.co_names]),
+        co_consts=tuple([get(n, n) if type(n) is str else n for n in code.co_consts]),
+    )
+    return FunctionType(code, scope, name, defaults if name == "__init__" else None)
+
+
+def _when_called(
+    made_cls: type, name: str, source: str, get: Callable[[str, str], str], scope: dict[str, Any]
+) -> Callable[..., Any]:
+    """A stand-in for method ``name`` of ``made_cls`` that makes it, puts it in its place and
+    calls it, the first time it is called."""
+
+    def first_call(self: object, *args: object) -> Any:
+        method = _function(name, source, get, scope, None)
+        method.__qualname__ = first_call.__qualname__
+        type.__setattr__(made_cls, name, method)
+        return method(self, *args)
+
+    return first_call
 
 
 def _methods(cls: type, fields: list[Field]) -> dict[str, Callable[..., Any]]:
@@ -322,7 +346,7 @@ def _make(cls: type[T], eq: bool) -> type[T]:
         scope[f"_dflt_{k}"] = f.default
         scope[f"_factory_{k}"] = f.default_factory
     shape = ("__post_init__" in own, wanted["__eq__"], wanted["__hash__"])
-    scope |= _compiled(fields, shape, scope)
+    scope |= _compiled(made_cls, fields, shape, scope)
     annotations = {f.name: f.annotation for f in fields if f.init}
     scope["__init__"].__annotations__ = {**annotations, "return": None}  # inspect.signature's
     methods |= {name: scope[name] for name, want in wanted.items() if want}
