@@ -83,6 +83,8 @@ def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
     loaded = _loaded(code)
     assert _heavy(loaded) == {"symbiont.planning.search"}
     assert not NOT_ON_THE_PLAN_PATH & loaded
+    # the optimal planner's symmetry, and the plan improvement a long plan alone needs
+    assert not {"symbiont.planning.symmetry", "symbiont.planning.improve"} & loaded
 
 
 @pytest.mark.parametrize("flag", ["--help", "--version"])

@@ -24,8 +24,11 @@ from symbiont.planning.problem import (
     Limits,
     SearchProgress,
 )
-from symbiont.planning.symmetry import Symmetry
 from symbiont.values import frozen
+
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
+if TYPE_CHECKING:  # the optimal planner's: ``search`` does not import it (start-up)
+    from symbiont.planning.symmetry import Symmetry
 
 State = frozenset[int]
 Heuristic = Callable[[RelaxedTask, State], Estimate]

@@ -56,14 +56,12 @@ from symbiont.planning.grounding import (
     ground,
 )
 from symbiont.planning.heuristics import Goal, RelaxedTask, h_ff, h_lmcut
-from symbiont.planning.improve import eliminate, shortcut
 from symbiont.planning.problem import (
     Limits,
     PlanningProblem,
     PlanResult,
     PlanStatus,
 )
-from symbiont.planning.symmetry import find as find_symmetry
 
 
 def _task_goal(task: GroundTask) -> Goal:
@@ -182,6 +180,8 @@ class SearchPlanner:
         limit, seconds = budget.limits.max_iterations, budget.limits.max_seconds
         if len(path) > self.second_opinion * relaxed + 2 and budget.expanded < limit:
             # much longer than the relaxed plan: the agenda's order may have cost steps
+            from symbiont.planning.improve import eliminate, shortcut  # only then (start-up)
+
             path = eliminate(task.actions, task.init, goal, path)
             # A* with h_FF over the whole task, bounded by expansions, may find a shorter plan
             cap = min(10 * len(path) + 100, limit - budget.expanded)
@@ -331,6 +331,8 @@ class OptimalPlanner:
         if isinstance(task, PlanResult):
             return task
         goal = _task_goal(task)
+        from symbiont.planning.symmetry import find as find_symmetry  # optimal's alone
+
         symmetry = find_symmetry(task.atoms, task.actions, task.init, goal)
         outcome = astar(
             task.actions, len(task.atoms), task.init, goal, budget, self.heuristic,
