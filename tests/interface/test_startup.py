@@ -17,8 +17,9 @@ HEAVY = ("symbiont.allocation", "symbiont.search", "symbiont.planning.search", "
 NOT_ON_THE_PLAN_PATH = {"dataclasses", "inspect", "shutil", "typing", "tomllib", "datetime"}
 """Modules ``symbiont plan`` does without: its values are made by ``symbiont.values``, not
 dataclasses (with inspect, ast, dis...); job.toml is read by ``symbiont.plaintoml``, not tomllib
-(with typing, datetime, string); exit statuses need no ``signal``, JSON no ``json`` package."""
-NOT_ON_THE_PLAN_PATH |= {"signal", "json"}
+(with typing, datetime, string); exit statuses need no ``signal``, JSON no ``json`` package,
+and no shared library is loaded for a number check or a bisection (``math``, ``_bisect``)."""
+NOT_ON_THE_PLAN_PATH |= {"signal", "json", "math", "_bisect", "importlib"}
 
 
 def _loaded(code: str) -> set[str]:

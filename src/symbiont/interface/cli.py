@@ -97,8 +97,6 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     ``COMMANDS`` that command alone; for anything else (``""`` for ``symbiont --help``) every
     command with its help line (from ``COMMANDS``) but no arguments, which is all the listing
     and the error for an unknown command need."""
-    import importlib
-
     from symbiont import __version__
     from symbiont.interface.arguments import Parser, RawDescriptionFormatter
 
@@ -124,6 +122,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         if not arguments(name):  # the listing's line alone: no module imported for it
             sub.add_parser(name, help=help_line)
         elif name in ADDED_BY_THEIR_MODULES:
+            import importlib  # only for another command than plan, validate, check
+
             module, function = ADDED_BY_THEIR_MODULES[name]
             add = getattr(importlib.import_module(f"symbiont.interface.{module}"), function)
             add(sub, arguments=True)

@@ -8,9 +8,10 @@ error line); this checks the range, which argparse cannot say with a place.
 from __future__ import annotations
 
 import argparse
-import math
 
 from symbiont.errors import InputError
+
+_INF = float("inf")  # no ``math`` (a shared library to load) for it: start-up, issue 9
 
 # flag, attribute, lowest value, whether the lowest is excluded, what the number is
 NUMBER_FLAGS = (
@@ -26,7 +27,9 @@ def check_flags(args: argparse.Namespace) -> None:
         value = getattr(args, attr, None)
         if value is None:
             continue
-        ok = math.isfinite(value) and (value > low if low_open else value >= low)
+        number = float(value)  # an int past a float's range raises, as math.isfinite does
+        finite = number == number and number not in (_INF, -_INF)  # not NaN, not infinite
+        ok = finite and (value > low if low_open else value >= low)
         if not ok:
             bound = f"> {low:g}" if low_open else f">= {low:g}"
             raise InputError(flag, 1, 1, f"expected {what} {bound} for {flag}, found {value:g}")

@@ -8,8 +8,7 @@ nothing (``for_stream`` returns ``None``).
 
 from __future__ import annotations
 
-import math
-
+_INF = float("inf")  # no ``math`` (a shared library to load) for it: start-up, issue 9
 TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 if TYPE_CHECKING:
     from typing import TextIO
@@ -27,7 +26,7 @@ class ProgressLine:
         return cls(stream) if stream.isatty() else None
 
     def __call__(self, p: SearchProgress) -> None:
-        bound = "-" if math.isinf(p.f_bound) else f"{p.f_bound:g}"
+        bound = "-" if p.f_bound in (_INF, -_INF) else f"{p.f_bound:g}"
         text = f"{p.planner}: {p.expansions:,} expansions, f-bound {bound}, {p.elapsed_s:.0f} s"
         self.stream.write("\r" + text.ljust(self.width))
         self.stream.flush()

@@ -7,7 +7,6 @@ between tokens, so ``At(Hand, Starting_Loc)`` reads as ``At(Hand,Starting_Loc)``
 
 from __future__ import annotations
 
-import bisect
 import enum
 import re
 import stat
@@ -171,8 +170,15 @@ class Source:
 
     def place(self, offset: int) -> tuple[int, int]:
         """1-based line and column of a character offset."""
-        i = bisect.bisect_right(self._line_starts, offset) - 1
-        return i + 1, offset - self._line_starts[i] + 1
+        starts = self._line_starts
+        lo, hi = 0, len(starts)
+        while lo < hi:  # bisect_right, without the _bisect library to load (start-up)
+            mid = (lo + hi) // 2
+            if offset < starts[mid]:
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo, offset - starts[lo - 1] + 1
 
     def error(self, kind: type[InputError], offset: int, message: str) -> InputError:
         line, col = self.place(offset)
