@@ -8,7 +8,7 @@ coverage of an EMT (3.2.1) is a table per row or per condition type, and a total
 from __future__ import annotations
 
 import io
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 
 from symbiont.language.terms import Condition
 from symbiont.planning.emt import EmtRow, ExecutionMonitoringTable
@@ -273,8 +273,13 @@ def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str
             out.append("[]")
             return
         inner = newline + " "
+        items: Sequence[object] = value  # type: ignore[assignment]
+        if all(type(v) is str for v in items):  # the EMT's lists of conditions: at once
+            sep = "," + inner
+            out.append(f"[{inner}{sep.join(map(quote, items))}{newline}]")  # type: ignore[arg-type]
+            return
         sep = "[" + inner
-        for v in value:  # type: ignore[attr-defined]
+        for v in items:
             out.append(sep)
             _json_into(v, out, inner, quote)
             sep = "," + inner
