@@ -114,6 +114,11 @@ def test_a_bad_scenario_is_one_placed_line(
         (["plan", str(CRANFIELD), "--max-iterations", "-5"], "--max-iterations:1:1: "),
         (["plan", str(CRANFIELD), "--time-limit", "-1"], "--time-limit:1:1: expected a number"),
         (["plan", str(CRANFIELD), "--time-limit", "nan"], "--time-limit:1:1: "),
+        (
+            ["plan", str(CRANFIELD), "--max-iterations", "-1" + "0" * 400],
+            "--max-iterations:1:1: expected a count >= 1 for --max-iterations, found a negative"
+            " number of 401 digits",
+        ),
     ],
 )
 def test_a_command_line_value_out_of_range_is_placed_at_its_flag(
@@ -123,6 +128,13 @@ def test_a_command_line_value_out_of_range_is_placed_at_its_flag(
         argv = [*argv, "--runs", str(tmp_path)]
     line = one_placed_line(capsys, run(argv))
     assert line.startswith(message), line
+
+
+def test_a_count_past_a_floats_range_is_a_count(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--max-iterations 1e400`` written out: a valid count (no limit in effect), not the
+    OverflowError traceback that float() of it raised."""
+    assert run(["plan", str(CRANFIELD), "--max-iterations", "1" + "0" * 400]) == 0
+    assert "Complete_Assembly(Benchmark)" in capsys.readouterr().out
 
 
 def test_an_argparse_error_prints_the_usage_line_then_one_error(

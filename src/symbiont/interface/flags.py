@@ -27,9 +27,19 @@ def check_flags(args: argparse.Namespace) -> None:
         value = getattr(args, attr, None)
         if value is None:
             continue
-        number = float(value)  # an int past a float's range raises, as math.isfinite does
-        finite = number == number and number not in (_INF, -_INF)  # not NaN, not infinite
+        # an int is finite however large (float() of one past a float's range would raise)
+        finite = isinstance(value, int) or (value == value and value not in (_INF, -_INF))
         ok = finite and (value > low if low_open else value >= low)
         if not ok:
             bound = f"> {low:g}" if low_open else f">= {low:g}"
-            raise InputError(flag, 1, 1, f"expected {what} {bound} for {flag}, found {value:g}")
+            raise InputError(
+                flag, 1, 1, f"expected {what} {bound} for {flag}, found {_shown(value)}"
+            )
+
+
+def _shown(value: float) -> str:
+    """The number as the error line says it; an int too long to read (or to make a float of)
+    by its sign and number of digits."""
+    if isinstance(value, int) and len(str(abs(value))) > 18:
+        return f"a {'negative ' if value < 0 else ''}number of {len(str(abs(value)))} digits"
+    return f"{value:g}"
