@@ -57,6 +57,7 @@ from symbiont.planning.steps import (
     matches_pattern,
 )
 from symbiont.planning.unify import Unifier, resolve, resolve_condition
+from symbiont.planning.universe import Universe, universe
 from symbiont.planning.world import WorldModel, matches
 from symbiont.values import frozen
 
@@ -106,65 +107,6 @@ class GroundTask:
         return {a: i for i, a in enumerate(self.atoms)}
 
 
-@frozen
-class Universe:
-    """The finite universe of ground terms of a job (``docs/decisions.md``)."""
-
-    terms: frozenset[str]
-    texts: frozenset[str]
-    """The literal texts the rules write after variables, and what is left of one such text
-    after another is taken off its end."""
-    complete: bool
-    """No rule builds names and every ``*`` variable occurs in a precondition."""
-    ordered: tuple[str, ...] = ()
-    """``terms`` sorted: what a free variable ranges over, in an order that does not depend on
-    the interpreter's string hashing, so that every planner is deterministic."""
-
-
-def universe(problem: PlanningProblem) -> Universe:
-    """The constants of the job, what stripping rule texts leaves of them, plus one text more."""
-    constants: dict[str, None] = {}
-    written: dict[str, None] = {}
-    complete = True
-    for c in _conditions(problem):
-        for a in c.args:
-            if type(a) is str:
-                constants.setdefault(a)
-            elif type(a) is VarRef and a.suffix:
-                written.setdefault(a.suffix)
-                complete = False
-    for objects in problem.types.objects_of.values():
-        constants.update(dict.fromkeys(objects))
-    for op in problem.rules:
-        in_pre = {v for p in op.preconditions for v in p.variables()}
-        if any(v.type is None and v not in in_pre for v in op.variables()):
-            complete = False
-    texts = set(written)
-    texts.update(s[: len(s) - len(t)] for s in written for t in written if s != t and s.endswith(t))
-    stripped: set[str] = set()
-    todo = list(constants)
-    while todo:
-        name = todo.pop()
-        if name in stripped:
-            continue
-        stripped.add(name)
-        todo.extend(
-            name[: len(name) - len(t)] for t in texts if len(name) > len(t) and name.endswith(t)
-        )
-    terms = stripped | {c + t for c in stripped for t in texts}
-    return Universe(frozenset(terms), frozenset(texts), complete, tuple(sorted(terms)))
-
-
-def _conditions(problem: PlanningProblem) -> Iterator[Condition]:
-    yield from problem.state
-    yield problem.goal
-    for op in problem.rules:
-        yield op.header
-        yield from op.preconditions
-        yield from op.add_list
-        yield from op.delete_list
-
-
 def ground(
     problem: PlanningProblem,
     max_atoms: int = 2_000_000,
@@ -181,7 +123,7 @@ def ground(
     steps, skipped, reach = _reachable_steps(problem, uses, terms, unifier, max_atoms)
     # every step is made when its preconditions are reached (``_join``): all are reachable
     task = _number(problem, steps, reach, tuple(skipped), costs or {}, terms)
-    return prune(task) if pruned else task
+    return prune(task, relevant=True) if pruned else task  # ``_needed`` kept only the relevant
 
 
 @frozen
@@ -301,23 +243,25 @@ def _reachable_steps(
     variables_of = {i: op.variables() for i, op in ops.items()}
     fast = {i: _groundable(use) for i, use in lifted.items()}
     match_ground = unifier.match_ground
-    # a use whose pattern is distinct untyped variables (Found(*_0)) has every instance
-    general = [_general(u.pattern) for u in uses]
+    # a use whose pattern is distinct untyped variables (Found(*_0)) has every instance, and
+    # so has a ground pattern whose every variable the use fixes (Found(Peg)): no check
+    checked = [not _general(u.pattern) and not _fixed(u, lifted[u.op.index]) for u in uses]
+    domains = [_Domains(u, lifted[u.op.index].add_list[u.add], terms, problem) for u in uses]
     changed: set[str] | None = None  # None: the first round, every use
     while True:
         grown: set[str] = set()
-        for u, names, anything in zip(uses, needs, general, strict=True):
+        for u, names, check, free in zip(uses, needs, checked, domains, strict=True):
             if changed is not None and not (names & changed):
                 continue
             op = u.op
             variables = variables_of[op.index]
             pre = lifted[op.index].preconditions
-            for binding in _instances(u, variables, pre, reach, unifier, terms, problem):
-                key = (op.index, tuple(binding[v] for v in variables))
+            for binding in _instances(u, variables, pre, reach, unifier, terms, free):
+                key = (op.index, tuple(map(binding.__getitem__, variables)))
                 if key in seen:
                     continue
                 added = op.add_list[u.add]
-                if not anything and match_ground(u.pattern, _fill(added, binding), {}) is None:
+                if check and match_ground(u.pattern, _fill(added, binding), {}) is None:
                     continue  # another use's instance, or none
                 seen.add(key)
                 use = lifted[op.index]
@@ -351,6 +295,54 @@ def _general(pattern: Condition) -> bool:
         a for a in pattern.args if type(a) is VarRef and not a.suffix and a.variable.type is None
     ]
     return len(refs) == len(pattern.args) == len({a.variable for a in refs})
+
+
+def _fixed(use: _Use, lifted: OperatorUse) -> bool:
+    """True when ``use``'s pattern is ground and the use fixes every variable of its ADD
+    condition: every instance adds the pattern itself (``_relevant_uses`` unified them)."""
+    if any(type(a) is not str for a in use.pattern.args):
+        return False
+    fixed = {v for v, _ in use.fixed}
+    return all(v in fixed for v in lifted.add_list[use.add].variables())
+
+
+class _Domains:
+    """What a variable that no precondition binds ranges over in ``use``'s instances: its
+    type's objects or the universe (2.2.4), less the values under which the ADD condition
+    cannot match the use's pattern (a text the pattern's parameter ends with, or a constant
+    it is), so that ``_instances`` does not make instances the match refuses anyway."""
+
+    __slots__ = ("use", "added", "terms", "problem", "made")
+
+    def __init__(
+        self, use: _Use, added: Condition, terms: Universe, problem: PlanningProblem
+    ) -> None:
+        self.use, self.added, self.terms, self.problem = use, added, terms, problem
+        self.made: dict[Variable, Sequence[str]] = {}
+
+    def of(self, v: Variable) -> Sequence[str]:
+        found = self.made.get(v)
+        if found is None:
+            every = self.problem.types.objects_of.get(v.type, ()) if v.type else self.terms.ordered
+            tests: list[tuple[str, Param]] = []
+            for a, p in zip(self.added.args, self.use.pattern.args, strict=True):
+                if type(a) is VarRef and a.variable == v and p is not Wildcard.ANY:
+                    tests.append((a.suffix, p))
+            found = self.made[v] = (
+                [t for t in every if all(_may_match(t + s, p) for s, p in tests)]
+                if tests
+                else every
+            )
+        return found
+
+
+def _may_match(value: str, p: Param) -> bool:
+    """False if no binding makes the pattern parameter ``p`` (a constant, or the text after
+    a variable) give ``value``."""
+    if type(p) is str:
+        return value == p
+    s = p.suffix  # type: ignore[union-attr]  # a VarRef: '-' is no test
+    return not s or (len(value) > len(s) and value.endswith(s))
 
 
 def _groundable(use: OperatorUse) -> bool:
@@ -415,19 +407,17 @@ def _instances(
     reach: WorldModel,
     unifier: Unifier,
     terms: Universe,
-    problem: PlanningProblem,
+    free_values: _Domains,
 ) -> Iterator[dict[Variable, str]]:
-    """Full bindings of ``use`` over the universe under which every precondition is reached."""
+    """Full bindings of ``use`` over the universe under which every precondition is reached
+    (less those whose ADD condition cannot match the use's pattern: ``_Domains``)."""
     join = _join(preconditions, 0, reach, unifier.types, dict(use.fixed), terms.terms)
     for binding in join:
         free = [v for v in variables if v not in binding]
         if not free:
             yield binding
             continue
-        domains = [
-            problem.types.objects_of.get(v.type, ()) if v.type is not None else terms.ordered
-            for v in free
-        ]
+        domains = [free_values.of(v) for v in free]
         for values in itertools.product(*domains):
             yield {**binding, **dict(zip(free, values, strict=True))}
 
@@ -559,7 +549,6 @@ def _number(
     steps, needed = _needed(made, goal_atoms, reachable, witnesses)
     atoms = tuple(needed)
     index = {a: i for i, a in enumerate(atoms)}
-    tracked: list[WorldModel] = []  # made at the first DELETE condition with '-'
     actions: list[GroundAction] = []
     deleted: dict[Condition, tuple[int, ...]] = {}
 
@@ -567,11 +556,9 @@ def _number(
         """The tracked atoms a DELETE condition removes, computed once per condition."""
         hit = deleted.get(d)
         if hit is None:
-            if Wildcard.ANY in d.args:
-                if not tracked:
-                    tracked.append(WorldModel(atoms))
-                found = tracked[0].candidates(d.name, d.args)
-                hit = tuple(index[c] for c in found if matches_pattern(d, c))
+            if Wildcard.ANY in d.args:  # the tracked atoms it matches, in the atoms' order
+                found = reachable.candidates(d.name, d.args)  # the atoms are reachable
+                hit = tuple(sorted(index[c] for c in found if c in index and matches_pattern(d, c)))
             else:
                 hit = (index[d],) if d in index else ()
             deleted[d] = hit

@@ -43,9 +43,12 @@ if TYPE_CHECKING:  # at run time only ``grounding`` imports this module
     from symbiont.planning.grounding import GroundAction, GroundTask
 
 
-def prune(task: GroundTask) -> GroundTask:
-    """``task`` without detours and without the actions no kept action or goal needs."""
-    actions = _relevant(task.actions, task.goal)
+def prune(task: GroundTask, relevant: bool = False) -> GroundTask:
+    """``task`` without detours and without the actions no kept action or goal needs.
+
+    ``relevant``: every action of ``task`` adds a fact the goal or another action requires
+    already (the grounding's ground relevance), so the first pass of relevance is skipped."""
+    actions = list(task.actions) if relevant else _relevant(task.actions, task.goal)
     while True:
         drop = _Detours(actions, task.init, task.goal).find()
         if not drop:
