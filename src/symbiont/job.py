@@ -18,8 +18,8 @@ Every field can be overridden (``JobInputs``), which is how the CLI's flags work
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable, Mapping
-from pathlib import Path
 
 from symbiont.errors import (
     ConditionSyntaxError,
@@ -39,6 +39,7 @@ from symbiont.language.parser import (
 )
 from symbiont.language.terms import ObjectTypes
 from symbiont.limits import MAX_SECONDS
+from symbiont.paths import file_path, is_dir, is_file, joined, parent
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.task_tree import Grouping
 from symbiont.tomlfile import TomlFile, toml_kind
@@ -73,27 +74,31 @@ _KEYS = {
 
 @frozen
 class JobInputs:
-    """Where a job's inputs come from: paths, and the goal as text or a file."""
+    """Where a job's inputs come from: paths, and the goal as text or a file.
+
+    Each path is text, spelled as ``str(pathlib.Path(...))`` spells it (``symbiont.paths``:
+    ``symbiont plan`` imports no ``pathlib``, issue 9); a command that needs a ``Path`` makes
+    one from it."""
 
     name: str = ""
-    rules: Path | None = None
-    state: Path | None = None
+    rules: str | None = None
+    state: str | None = None
     goal: str | None = None
-    goal_file: Path | None = None
-    types: Path | None = None
-    difficulties: Path | None = None
+    goal_file: str | None = None
+    types: str | None = None
+    difficulties: str | None = None
     groupings: tuple[Grouping, ...] = ()
     durations: tuple[tuple[str, float], ...] = ()
     """Expected seconds per action, by operator name (``[durations]``)."""
-    resources: Path | None = None
+    resources: str | None = None
     """The resources file: who can do the job's subtasks, and how well (the DTA's input)."""
-    sensors: Path | None = None
+    sensors: str | None = None
     """The sensor model: the suite S and the valid readings V of each condition type (3.2.1)."""
-    recovery: Path | None = None
+    recovery: str | None = None
     """The problem events P and their plan fixes FX (3.3)."""
-    job_file: Path | None = None
+    job_file: str | None = None
     """The ``job.toml`` these inputs were read from (none: flags only)."""
-    learned: Path | None = None
+    learned: str | None = None
     """Where the job learns its resources' capabilities (3.1): the learned file's summary,
     beside its observation log; made by the first run that learns. None: the job does not
     learn unless a run says ``--learn FILE``."""
@@ -117,10 +122,11 @@ class Job:
     inputs: JobInputs = JobInputs()
 
 
-def read_job_file(path: Path) -> JobInputs:
+def read_job_file(where: str | os.PathLike[str]) -> JobInputs:
     """Read ``job.toml`` (or the folder holding it) into ``JobInputs``."""
-    if path.is_dir():
-        path = path / JOB_FILE
+    path = file_path(os.fspath(where))
+    if is_dir(path):
+        path = joined(path, JOB_FILE)
     source = Source.read(path, JobFileError)
     toml = TomlFile(source, JobFileError)
     data = toml.data
@@ -136,12 +142,12 @@ def read_job_file(path: Path) -> JobInputs:
             raise fail(key, f"expected a string for {key!r}, found {toml_kind(value)}")
         return value
 
-    def file(key: str) -> Path | None:
+    def file(key: str) -> str | None:
         value = text(key)
         if value is None:
             return None
-        p = path.parent / value
-        if not p.is_file():
+        p = joined(parent(path), value)
+        if not is_file(p):
             raise fail(key, f"expected the {key} file {value!r}, found no such file")
         return p
 
@@ -174,7 +180,7 @@ def read_job_file(path: Path) -> JobInputs:
         sensors=file("sensors"),
         recovery=file("recovery"),
         job_file=path,
-        learned=None if text("learned") is None else path.parent / str(text("learned")),
+        learned=None if text("learned") is None else joined(parent(path), str(text("learned"))),
         planner=_planner(text("planner"), toml),
         goal_place=(source.name, line, col + 1) if verbatim else (source.name, line, col),
         goal_verbatim=verbatim,
@@ -269,7 +275,7 @@ def load_job(inputs: JobInputs) -> Job:
         missing = "rules" if inputs.rules is None else "state"
         raise JobFileError(f"--{missing}", 1, 1, f"expected a {missing} file, found none")
 
-    def read(path: Path, error: type[InputError]) -> Source:
+    def read(path: str, error: type[InputError]) -> Source:
         return Source.read(path, error, unreadable=JobFileError)
 
     types = parse_types(read(inputs.types, TypesSyntaxError)) if inputs.types else None
@@ -337,7 +343,7 @@ INPUT_FILES = (
 """The fields of ``JobInputs`` that name files, in the order a run header lists them."""
 
 
-def input_files(inputs: JobInputs) -> tuple[tuple[str, Path], ...]:
+def input_files(inputs: JobInputs) -> tuple[tuple[str, str], ...]:
     """Every file the inputs name, as (role, path); ``job_file`` is the role ``job``."""
     out = []
     for key in INPUT_FILES:
@@ -350,6 +356,9 @@ def input_files(inputs: JobInputs) -> tuple[tuple[str, Path], ...]:
 def override(inputs: JobInputs, **changes: object) -> JobInputs:
     """``inputs`` with every change that is not ``None``."""
     given = {k: v for k, v in changes.items() if v is not None}
+    for key in (*INPUT_FILES, "learned"):  # a Path given, spelled as the job's own are
+        if key in given:
+            given[key] = file_path(os.fspath(given[key]))  # type: ignore[call-overload]
     if "goal" in given:
         given.setdefault("goal_file", None)
         given["goal_place"] = ("--goal", 1, 1)

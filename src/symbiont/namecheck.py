@@ -43,7 +43,7 @@ Select = Callable[[dict[str, Any]], Iterator[tuple[KeyPath, str, str, bool]]]
 key rather than the value)."""
 
 
-def _warnings(path: Path, select: Select, known: dict[str, set[str]]) -> list[str]:
+def _warnings(path: Path | str, select: Select, known: dict[str, set[str]]) -> list[str]:
     """One warning line per (key path, name, kind, placed at the key) not in ``known``."""
     out: list[str] = []
     try:
@@ -118,9 +118,9 @@ def _recovery_names(data: dict[str, Any]) -> Iterator[tuple[KeyPath, str, str, b
 
 def shared_file_warnings(
     problem: PlanningProblem,
-    resources: Path | None = None,
-    sensors: Path | None = None,
-    recovery: Path | None = None,
+    resources: Path | str | None = None,
+    sensors: Path | str | None = None,
+    recovery: Path | str | None = None,
 ) -> list[str]:
     """The unknown-name warnings of a job's resources, sensors and recovery files."""
     actions, conditions = known_names(problem)

@@ -20,6 +20,8 @@ dataclasses (with inspect, ast, dis...); job.toml is read by ``symbiont.plaintom
 (with typing, datetime, string); exit statuses need no ``signal``, JSON no ``json`` package,
 and no shared library is loaded for a number check or a bisection (``math``, ``_bisect``)."""
 NOT_ON_THE_PLAN_PATH |= {"signal", "json", "math", "_bisect", "importlib"}
+NOT_ON_THE_PLAN_PATH |= {"pathlib", "urllib", "ipaddress", "fnmatch", "ntpath"}
+"""Nor ``pathlib`` (with what it imports): the job's paths are text (``symbiont.paths``)."""
 
 
 def _loaded(code: str) -> set[str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -73,7 +74,7 @@ def test_typed_rule_selection_and_object_choice() -> None:
 def test_without_difficulties_percent_achieved_picks_the_feeder_too(
     problem_from: ProblemFactory,
 ) -> None:
-    rules = (load_example("pin-kitting").inputs.rules or "").read_text()  # type: ignore[union-attr]
+    rules = Path(load_example("pin-kitting").inputs.rules or "").read_text()
     types = "Small_pin_1 S_pin\nSmall_pin_2 S_pin\nLarge_pin_1 L_pin\nGauge_1 Gauge\n"
     p = problem_from(
         rules, "Handempty Presented(Small_pin_2) Powered(Gauge_1)", "Grasped(#S_pin)", types

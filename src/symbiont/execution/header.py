@@ -33,7 +33,9 @@ def sha256_of(path: Path) -> str:
 def job_file_data(job: Job, extra: Iterable[tuple[str, Path]] = ()) -> tuple[JobFileData, ...]:
     """Every file of the job, then ``extra`` (role, path) pairs, each with its SHA-256."""
     seen: dict[str, Path] = {}
-    for role, path in (*input_files(job.inputs), *extra):
+    for role, name in input_files(job.inputs):
+        seen[role] = Path(name)
+    for role, path in extra:
         seen[role] = path  # an extra of the same role (``--resources``) replaces the job's
     # absolute: a journal resumes from any directory
     return tuple(JobFileData(role, str(p.absolute()), sha256_of(p)) for role, p in seen.items())

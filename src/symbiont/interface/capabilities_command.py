@@ -65,7 +65,9 @@ def learned_file(args: argparse.Namespace, job: Job) -> Path | None:
     if args.no_learning:
         return None
     learn: Path | None = args.learn
-    return learn if learn is not None else job.inputs.learned
+    if learn is None and job.inputs.learned is not None:
+        return Path(job.inputs.learned)
+    return learn
 
 
 def open_learned(

@@ -134,13 +134,12 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 def _add_planning_command(command: str, p: argparse.ArgumentParser) -> None:
     """The arguments of ``command``: ``plan``, ``validate`` or ``check``."""
-    from pathlib import Path
-
     from symbiont.interface.job_args import (
         add_format_argument,
         add_job_arguments,
         add_planner_argument,
     )
+    from symbiont.paths import as_path  # pathlib only for a path given
 
     add_job_arguments(p)
     if command == "plan":
@@ -155,7 +154,7 @@ def _add_planning_command(command: str, p: argparse.ArgumentParser) -> None:
             " continuing_spans; quadratic in plan length)",
         )
         p.add_argument(
-            "-o", "--output", type=Path, help="write the output to this file (- for stdout)"
+            "-o", "--output", type=as_path, help="write the output to this file (- for stdout)"
         )
         p.add_argument(
             "--time-limit",
@@ -170,7 +169,7 @@ def _add_planning_command(command: str, p: argparse.ArgumentParser) -> None:
     elif command == "validate":
         p.add_argument(
             "plan_file",
-            type=Path,
+            type=as_path,
             metavar="PLANFILE",
             help="one action per line (symbiont plan's text or JSON output also reads);"
             " - for standard input",
@@ -187,7 +186,7 @@ def _add_planning_command(command: str, p: argparse.ArgumentParser) -> None:
         add_planner_argument(p, "the planner whose plan's EMT the coverage is of")
         p.add_argument(
             "--scenario",
-            type=Path,
+            type=as_path,
             action="append",
             default=[],
             help="a scenario file to read too (the job folder's scenarios/*.toml always are)",
@@ -414,7 +413,9 @@ def _read_other_files(job: Job, scenarios: Sequence[Path]) -> list[tuple[str, st
 
         fixes = read_plan_fixes(inputs.recovery, problem.types, problem.rules)
         out.append(("recovery", str(inputs.recovery), _count(len(fixes), "problem event")))
-    folder = inputs.job_file.parent / "scenarios" if inputs.job_file is not None else None
+    from pathlib import Path
+
+    folder = Path(inputs.job_file).parent / "scenarios" if inputs.job_file is not None else None
     found = sorted(folder.glob("*.toml")) if folder is not None and folder.is_dir() else []
     for path in dict.fromkeys([*found, *scenarios]):
         from symbiont.execution.scenario import read_scenario

@@ -8,12 +8,13 @@ between tokens, so ``At(Hand, Starting_Loc)`` reads as ``At(Hand,Starting_Loc)``
 from __future__ import annotations
 
 import enum
+import os
 import re
 import stat
-from pathlib import Path
 
 from symbiont.errors import InputError
 from symbiont.limits import limits, long_line
+from symbiont.paths import file_path
 
 _TOKEN = re.compile(r"[(),]|[^ \t\r\n\f\v(),]+")
 _FORBIDDEN = r"[^!-~]|[,#()*]"
@@ -89,7 +90,7 @@ class Source:
     @classmethod
     def read(
         cls,
-        path: Path | str,
+        path: str | os.PathLike[str],
         error: type[InputError] = InputError,
         unreadable: type[InputError] | None = None,
     ) -> Source:
@@ -98,14 +99,13 @@ class Source:
         A missing or unreadable file is an ``unreadable`` error (by default ``error`` too).
         ``-`` is standard input (read once: a second ``-`` in one command is an error).
         """
-        path = Path(path)
-        name = str(path)
+        name = file_path(os.fspath(path))
         missing = unreadable or error
         limit = limits().max_file_bytes
         if name == "-":
             return cls.decode(name, read_stdin(limit, error), error)
         try:
-            info = path.stat()
+            info = os.stat(name)
             if stat.S_ISDIR(info.st_mode):
                 raise IsADirectoryError
             if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or not end
@@ -118,7 +118,7 @@ class Source:
                     f"expected a file of at most {limit} bytes, found {info.st_size} bytes"
                     " (SYMBIONT_MAX_FILE_BYTES sets the limit)",
                 )
-            with path.open("rb") as f:
+            with open(name, "rb") as f:
                 data = f.read(limit + 1)
             if len(data) > limit:
                 raise error(name, 1, 1, f"expected a file of at most {limit} bytes, found more")
