@@ -145,3 +145,17 @@ def test_version_prints_the_version() -> None:
         [sys.executable, "-m", "symbiont", "--version"], capture_output=True, text=True, cwd=REPO
     )
     assert (done.returncode, done.stdout) == (0, f"symbiont {symbiont.__version__}\n")
+
+
+def test_plan_called_in_a_process_that_goes_on_leaves_the_collector_as_it_was() -> None:
+    """``symbiont plan`` freezes the collector's objects only as the process's own command."""
+    import contextlib
+    import gc
+    import io
+
+    from symbiont.interface.cli import main
+
+    before = gc.get_freeze_count()
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(["plan", "examples/cranfield"]) == 0
+    assert gc.get_freeze_count() == before

@@ -231,7 +231,8 @@ def _mode_for(output: Path) -> int:
         return 0o666 & ~umask
 
 
-def _plan(args: argparse.Namespace) -> int:
+def _plan(args: argparse.Namespace, as_command: bool = False) -> int:
+    """``symbiont plan``; ``as_command``: run as the process's own command (``main()``)."""
     from symbiont.exitcodes import ExitCode
     from symbiont.interface import render
     from symbiont.interface.job_args import job_from_args
@@ -242,6 +243,14 @@ def _plan(args: argparse.Namespace) -> int:
     from symbiont.planning.task_tree import build_task_tree
 
     job = job_from_args(args)
+    if as_command:
+        import gc
+
+        # Start-up (issue 9, docs/decisions.md): what the interpreter, the imports and the job
+        # made lives until the process ends; frozen, the collector's passes while planning, and
+        # its last one at exit, skip it. Not when ``main(argv)`` is called in a process that
+        # goes on (a test): that process's collector is left as it was.
+        gc.freeze()
     args.planner = args.planner or job.inputs.planner or "goalstack"  # the flag, the job's
     if args.output is not None and str(args.output) != "-":
         from symbiont.interface.run_outputs import check_output
@@ -460,6 +469,7 @@ def _command_in(argv: Sequence[str]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    as_command = argv is None  # the console script's call, ``symbiont ...``
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["--version"]:  # what argparse's version action does, without a parser
         from symbiont import __version__
@@ -480,7 +490,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         check_flags(args)
         if args.command == "plan":
-            return _plan(args)
+            return _plan(args, as_command)
         if args.command == "validate":
             return _validate(args)
         if args.command == "allocate":
