@@ -181,3 +181,53 @@ def test_the_package_value_classes_pickle_and_replace() -> None:
     for v in (c, Limits(), Variable("y", "PART")):
         assert pickle.loads(pickle.dumps(v)) == v and hash(copy.deepcopy(v)) == hash(v)
         assert dataclasses.replace(v) == v
+
+
+def test_each_written_method_is_the_code_of_its_template() -> None:
+    """``symbiont._value_templates`` holds, for each shape it names, the code that compiling
+    ``values._source`` gives (start-up, issue 9)."""
+    from symbiont._value_templates import WRITTEN
+
+    assert WRITTEN
+    for name, written in WRITTEN.items():
+        field_bits, flags, method = name.split("/")
+        fields = []
+        for bits in field_bits.split(".") if field_bits else []:
+            init, no_factory, no_default, compare = (b == "1" for b in bits)
+            fields.append(
+                values.Field(
+                    values.MISSING if no_default else 0,
+                    values.MISSING if no_factory else list,
+                    init,
+                    True,
+                    compare,
+                )
+            )
+        post_init, eq, hash_ = (b == "1" for b in flags)
+        made: dict[str, Any] = {}
+        exec(values._source(fields, post_init, eq, hash_)[method], made)  # noqa: S102
+        code = made[method].__code__
+        for attribute in ("co_code", "co_names", "co_varnames", "co_consts", "co_argcount"):
+            assert getattr(written, attribute) == getattr(code, attribute), (name, attribute)
+
+
+def test_symbiont_plan_compiles_no_method_of_a_value_class() -> None:
+    """Every method ``plan`` makes is one written in ``symbiont._value_templates``."""
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    probe = (
+        "import contextlib, io\nfrom symbiont.interface.cli import main\n"
+        "from symbiont import values, _value_templates as t\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    assert main(['plan', 'examples/cranfield', '--planner', 'search']) == 0\n"
+        "written = {id(c) for c in t.WRITTEN.values()}\n"
+        "print(sum(id(c) not in written for c in values._SOURCES.values()))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, cwd=REPO
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "0\n", "a new shape of value class: python -m symbiont.values writes it"

@@ -14,13 +14,16 @@ builds the class twice, which made the 27 classes every ``symbiont plan`` create
 the signature; no guard in ``__repr__`` against a value that contains itself (a frozen value
 cannot); a class derives from ``object`` alone.
 ``tests/test_values.py`` checks each against ``dataclass``. The other packages use
-``dataclasses``.
+``dataclasses``. The methods' templates are written out in ``symbiont._value_templates``
+(``python -m symbiont.values`` writes it), so a process compiles none it finds there.
 """
 
 from __future__ import annotations
 
 import builtins
 from types import FunctionType  # imported already by re and enum
+
+from symbiont._value_templates import WRITTEN
 
 TYPE_CHECKING = False  # not typing's, which ``symbiont --version`` need not import
 if TYPE_CHECKING:
@@ -194,6 +197,11 @@ def _compiled(
     sources = _TEMPLATES.get(key)
     if sources is None:
         sources = _TEMPLATES[key] = _source(fields, *shape)
+        shape_name = shape_key(key)
+        for name, source in sources.items():  # compiled with the module, if written there
+            code = WRITTEN.get(f"{shape_name}/{name}")
+            if code is not None:
+                _SOURCES.setdefault(source, code)
     get = {f"_f{k}_": f.name for k, f in enumerate(fields)}.get
     defaults = tuple(
         _FACTORY if f.default_factory is not MISSING else f.default
@@ -207,6 +215,14 @@ def _compiled(
         else:
             out[name] = _when_called(made_cls, name, source, get, scope)
     return out
+
+
+def shape_key(key: tuple[object, ...]) -> str:
+    """A shape of fields (``_compiled``'s key) as the name ``_value_templates`` writes it:
+    per field its init, no-factory, no-default and compare flags, then post-init, eq, hash."""
+    fields, post_init, eq, hash_ = key
+    bits = ["".join("1" if flag else "0" for flag in f) for f in fields]  # type: ignore[attr-defined]
+    return ".".join(bits) + "/" + "".join("1" if b else "0" for b in (post_init, eq, hash_))
 
 
 def _function(
@@ -357,3 +373,38 @@ def _make(cls: type[T], eq: bool) -> type[T]:
 
 
 _NOT_COPIED = ("__dict__", "__weakref__")
+
+
+def _write_templates(path: str) -> None:
+    """Write ``symbiont/_value_templates.py``: the templates of the value classes' shapes
+    (``python -m symbiont.values``, after a change of ``_source`` or a new shape)."""
+    import importlib
+
+    for module in _FROZEN_MODULES:
+        importlib.import_module(module)
+    with open(path, encoding="utf-8") as f:
+        head = f.read().split("\nWRITTEN = {}\n")[0]
+    out = [head, "WRITTEN = {}\n"]
+    for key in sorted(_TEMPLATES, key=shape_key):
+        for method, source in _TEMPLATES[key].items():
+            named = f"{shape_key(key)}/{method}"
+            body = source.replace("\n  ", "\n    ")
+            out.append(f"{body}\nWRITTEN[{named!r}] = {method}.__code__\n")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(out))
+
+
+_FROZEN_MODULES = (
+    "symbiont.limits", "symbiont.job", "symbiont.language.terms", "symbiont.language.parser",
+    "symbiont.planning.universe", "symbiont.planning.best_first", "symbiont.planning.symmetry",
+    "symbiont.planning.selection", "symbiont.planning.problem", "symbiont.planning.task_tree",
+    "symbiont.planning.steps", "symbiont.planning.emt", "symbiont.planning.heuristics",
+    "symbiont.planning.grounding",
+)  # fmt: skip
+"""The modules whose classes are ``@frozen`` (``grep -l @frozen``)."""
+
+if __name__ == "__main__":  # this file run is not the module the classes are made by
+    import symbiont._value_templates
+    import symbiont.values
+
+    symbiont.values._write_templates(symbiont._value_templates.__file__)
