@@ -150,24 +150,25 @@ def job_of(n: int, tmp: Path) -> Path:
     return folder
 
 
+def timed_run(job: Path, runs: Path, env: str, value: str) -> float:
+    """Seconds of one ``--sync dispatch`` run of ``job`` with ``env`` set to ``value``."""
+    os.environ[env] = value
+    t = time.perf_counter()
+    try:
+        assert quiet(run_argv(job, runs, "dispatch")) == 0, job
+    finally:
+        del os.environ[env]
+    return time.perf_counter() - t
+
+
 def resume_times(tmp: Path, sizes: list[int], repeats: int, full: bool) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for n in sizes:
         job = job_of(n, tmp)
-        os.environ[EVERY_ENV] = str(10**9)  # the run without checkpoints, for their cost
-        t = time.perf_counter()
-        try:
-            assert quiet(run_argv(job, tmp / f"plain{n}", "dispatch")) == 0, n
-        finally:
-            del os.environ[EVERY_ENV]
-        plain = time.perf_counter() - t
-        os.environ[KEEP_ENV] = "1"  # to count them; a run keeps only its latest
-        t = time.perf_counter()
-        try:
-            assert quiet(run_argv(job, tmp / f"whole{n}", "dispatch")) == 0, n
-        finally:
-            del os.environ[KEEP_ENV]
-        whole = time.perf_counter() - t
+        # the run without checkpoints, for their cost; then with every checkpoint kept, to
+        # count them (a run keeps only its latest)
+        plain = timed_run(job, tmp / f"plain{n}", EVERY_ENV, str(10**9))
+        whole = timed_run(job, tmp / f"whole{n}", KEEP_ENV, "1")
         (log,) = (tmp / f"whole{n}").glob("*.jsonl")
         lines = log.read_bytes().splitlines(keepends=True)
         events = read_events(log)

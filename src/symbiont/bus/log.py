@@ -73,7 +73,7 @@ from symbiont.bus.messages import (
     from_json,
     to_json,
 )
-from symbiont.bus.messages.codec import _malformed  # one wording of malformed JSON
+from symbiont.bus.messages.codec import malformed, split_error  # the codec's wording
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
@@ -102,7 +102,6 @@ _BATCH_HEAD = b'{"type":"SensorReadings","readings":['
 _BATCH_LINE = re.compile(rb'\s*\{\s*"type"\s*:\s*"SensorReadings"')
 _BATCH_DECODER = msgspec.json.Decoder(SensorReadings, strict=True)
 _READING_TAG = b'{"type":"SensorReading",'
-_MSGSPEC_ERROR = re.compile(r"^(?P<what>.*?)(?: - at `\$(?P<path>[^`]*)`)?$", re.DOTALL)
 
 
 def _entry(reading: SensorReading) -> bytes:
@@ -126,14 +125,12 @@ def decode_line(line: str | bytes) -> list[Message]:
     try:
         return list(_BATCH_DECODER.decode(data).readings)
     except msgspec.ValidationError as e:
-        found = _MSGSPEC_ERROR.match(str(e))
-        assert found is not None  # the pattern matches any text
-        what = found["what"].replace("`", "")
-        raise MessageDecodeError(
-            f"SensorReadings{found['path'] or ''}: {what[:1].lower()}{what[1:]}"
-        ) from None
+        what, path = split_error(str(e))
+        what = what.replace("`", "")
+        text = f"SensorReadings{path[1:]}: {what[:1].lower()}{what[1:]}"
+        raise MessageDecodeError(text) from None
     except msgspec.DecodeError as e:  # malformed JSON: the codec's words, with the place
-        raise _malformed(data, str(e)) from None
+        raise malformed(data, str(e)) from None
     except BusError as e:  # a reading's own check (an empty sender)
         raise MessageDecodeError(str(e)) from None
 

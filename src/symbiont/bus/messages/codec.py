@@ -144,7 +144,7 @@ def encode(message: Message) -> bytes:
     try:
         back = _DECODER.decode(data)
     except msgspec.ValidationError as e:
-        _, path = _split(str(e))
+        _, path = split_error(str(e))
         raise BusError(_difference(message, None, name, path) or f"{name}: {e}") from None
     if back != message:
         raise BusError(_difference(message, back, name, None) or f"{name}: does not round-trip")
@@ -163,7 +163,7 @@ def from_json(text: str | bytes) -> Message:
     except msgspec.ValidationError as e:
         raise MessageDecodeError(_validation(text, str(e))) from None
     except msgspec.DecodeError as e:
-        raise _malformed(text, str(e)) from None
+        raise malformed(text, str(e)) from None
     except MessageDecodeError:
         raise
     except BusError as e:  # an invariant a message checks when it is built
@@ -186,13 +186,15 @@ _KINDS = {
 }
 
 
-def _split(error: str) -> tuple[str, str]:
+def split_error(error: str) -> tuple[str, str]:
+    """A msgspec error's text and JSON path (``$`` when it names none)."""
     match = _AT.match(error)
     assert match is not None  # the pattern matches any text
     return match["what"], match["path"] or "$"
 
 
-def _malformed(text: str | bytes, error: str) -> MessageDecodeError:
+def malformed(text: str | bytes, error: str) -> MessageDecodeError:
+    """msgspec's malformed-JSON error in our words, with its character place."""
     data = text.encode() if isinstance(text, str) else text
     found = _BYTE.search(error)
     byte = int(found[1]) if found else len(data)
@@ -204,7 +206,7 @@ def _malformed(text: str | bytes, error: str) -> MessageDecodeError:
 
 
 def _validation(text: str | bytes, error: str) -> str:
-    what, path = _split(error)
+    what, path = split_error(error)
     kind = re.fullmatch(r"Expected `object`, got `(\w+)`", what)
     if path == "$" and kind:
         return f"expected a JSON object, found {_KINDS.get(kind[1], kind[1])}"

@@ -73,20 +73,19 @@ class Hub:
         self.readings.seen(message.time_s)
         self.broadcast(to_json(message))
 
-    def broadcast(self, frame: str) -> None:
-        """Send ``frame`` to every browser, and keep it for those that connect later."""
+    def broadcast(self, frame: str, keep: bool = True) -> None:
+        """Send ``frame`` to every browser, and keep it for those that connect later (not
+        with ``keep=False``: to the browsers connected now only)."""
         with self._lock:
-            self._frames.append(frame)
+            if keep:
+                self._frames.append(frame)
             clients = list(self._clients.values())
         for c in clients:
             c.loop.call_soon_threadsafe(c.queue.put_nowait, frame)
 
     def _send_all(self, frame: str) -> None:
         """Send ``frame`` to the browsers connected now, without keeping it."""
-        with self._lock:
-            clients = list(self._clients.values())
-        for c in clients:
-            c.loop.call_soon_threadsafe(c.queue.put_nowait, frame)
+        self.broadcast(frame, keep=False)
 
     def finish(self, summary: dict[str, Any]) -> None:
         """The run ended: show its last readings, its summary (and the links to its files)."""
