@@ -155,7 +155,7 @@ const HANDLERS = {
   },
   PlanRevised(m) {
     const inc = [...S.incidents].reverse().find((i) => !i.recovery);
-    if (inc) { inc.recovery = `${m.kind}: ${m.reason}`; dirty.incidents = true; }
+    if (inc) { inc.recovery = revisionText(m.kind, m.reason); dirty.incidents = true; }
     const old = S.steps.filter((s) => !S.done.has(s.subtask)).map((s) => s.action);
     const base = S.steps.filter((s) => S.done.has(s.subtask));
     for (const a of m.assignments) S.assignments[a.subtask_id] = a;
@@ -199,13 +199,19 @@ function setPlan(plan, emt, tree, base, kept = []) {
   S.steps = steps; dirty.plan = true;
 }
 
+// A revision's reason often begins with its kind already ("kernel: dropped(Lever): ..."):
+// said once, not "kernel: kernel: ...".
+function revisionText(kind, reason) {
+  return reason.startsWith(`${kind}:`) ? reason : `${kind}: ${reason}`;
+}
+
 function showDiff(kind, reason, old, now) {
   const ul = $("revision-diff"); ul.replaceChildren();
   const a = new Set(now), b = new Set(old);
   for (const s of now) if (!b.has(s)) ul.append(el("li", { class: "add", text: "+ " + s }));
   for (const s of old) if (!a.has(s)) ul.append(el("li", { class: "del", text: "− " + s }));
   if (!ul.children.length) ul.append(el("li", { text: "the same steps, allocated anew" }));
-  $("revision-note").textContent = `${kind}: ${reason}`;
+  $("revision-note").textContent = revisionText(kind, reason);
   $("revision").hidden = false;
 }
 
