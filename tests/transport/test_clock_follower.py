@@ -87,3 +87,23 @@ def test_an_event_set_after_an_advance_arrived_waits_for_the_next_one(
     follower.step(timeout=0.0)
     assert ran == ["set before", "set by the change"]
     assert clock.now() == 5.0
+
+
+def test_what_a_bus_has_seen_of_another_moves_on_only_over_an_unbroken_run() -> None:
+    """A bus's messages of two types travel on two keys, two Zenoh publishers, ordered apart:
+    the cell's SubtaskCompleted (its 3rd message) may arrive before its 2nd CellChanged. The
+    barrier must not count the 3rd seen while the 2nd is on its way (the false Discrepancy of
+    test_served_planner[six] came back from that, 1 run in 10 under load)."""
+    from symbiont.bus.messages import to_json
+    from symbiont.bus.zenoh import _Arrival, message_key
+
+    with ZenohBus("t", listen=[free_endpoint()]) as bus:
+        seen = []
+        for n in (1, 3, 2, 5, 4):
+            m = changed(float(n))
+            bus._take(
+                _Arrival(message_key("t", type(m).__name__), to_json(m).encode(), f"cell:{n}")
+            )
+            seen.append(bus.last_seq["cell"])
+        assert seen == [1, 1, 3, 3, 5]
+        bus.run_until_idle()

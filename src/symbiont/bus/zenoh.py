@@ -194,7 +194,12 @@ class ZenohBus(Subscribers):
         """Samples that came on message keys, good or bad: what the clock barrier counts."""
         self._controls: list[Control] = []
         self.last_seq: dict[str, int] = {}
-        """The sequence number of the latest message seen from each bus (by its id)."""
+        """For each bus (by its id), the sequence number up to which every message it sent has
+        been seen here, from the first seen: each message type has a key, and so a publisher,
+        of its own, and Zenoh keeps the order per publisher only -- a bus's messages of two
+        types may arrive in another order than sent (``_saw``)."""
+        self._early: dict[str, set[int]] = {}
+        """Sequence numbers seen ahead of a gap, by bus: counted once the gap is filled."""
         inbox = self._inbox
 
         def on_sample(sample: zenoh.Sample) -> None:  # a Zenoh thread: queue it, nothing more
@@ -378,6 +383,23 @@ class ZenohBus(Subscribers):
         self._sent += 1
         publisher.put(payload, attachment=f"{self.id}:{next(self._seq)}".encode())
 
+    def _saw(self, origin: str, n: int) -> None:
+        """Message ``n`` of bus ``origin`` arrived: ``last_seq`` moves on only over an unbroken
+        run of numbers, so that the clock barrier (``execution.sync``) never takes a message
+        still on its way -- the cell's second ``CellChanged`` behind its ``SubtaskCompleted`` --
+        for seen."""
+        top = self.last_seq.get(origin)
+        if top is not None and n > top + 1:
+            self._early.setdefault(origin, set()).add(n)
+            return
+        if top is not None and n <= top:
+            return
+        early = self._early.get(origin, set())
+        while n + 1 in early:
+            early.discard(n + 1)
+            n += 1
+        self.last_seq[origin] = n
+
     def _drain(self, timeout: float = 0.0) -> bool:
         """Take in what has arrived (waiting up to ``timeout`` for the first); whether any."""
         got = False
@@ -408,7 +430,7 @@ class ZenohBus(Subscribers):
         self.arrived += 1
         origin, _, seq = arrival.origin.partition(":")
         if seq.isdigit():
-            self.last_seq[origin] = int(seq)
+            self._saw(origin, int(seq))
         own = origin == self.id
         if own:
             self._returned += 1
