@@ -476,13 +476,19 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         sys.stdout.write(f"symbiont {__version__}\n")
         raise SystemExit(0)
-    import argparse
+    args = None
+    if argv[:1] == ["plan"]:  # a plain ``plan`` line is read without argparse (start-up, issue 9)
+        from symbiont.interface.plainargs import plain_plan_args
 
-    parser = build_parser(_command_in(argv))
-    args, extra = parser.parse_known_args(argv)
-    if extra:  # the command's own usage, not the top level's
-        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        commands.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+        args = plain_plan_args(argv)
+    if args is None:
+        import argparse
+
+        parser = build_parser(_command_in(argv))
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # the command's own usage, not the top level's
+            commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+            commands.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     from symbiont.errors import AllocationRefused, SymbiontError
     from symbiont.exitcodes import ExitCode
     from symbiont.interface.flags import check_flags

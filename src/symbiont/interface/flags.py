@@ -7,9 +7,11 @@ error line); this checks the range, which argparse cannot say with a place.
 
 from __future__ import annotations
 
-import argparse
-
 from symbiont.errors import InputError
+
+TYPE_CHECKING = False  # not typing's: ``symbiont plan`` imports neither it nor argparse
+if TYPE_CHECKING:
+    import argparse
 
 _INF = float("inf")  # no ``math`` (a shared library to load) for it: start-up, issue 9
 

@@ -11,12 +11,11 @@ human interfaces (the terminal, the web page) take these from here; none of them
 
 from __future__ import annotations
 
-import argparse
-
 from symbiont.paths import file_path
 
 TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 if TYPE_CHECKING:
+    import argparse
     from pathlib import Path
 
     from symbiont.job import Job
