@@ -26,16 +26,18 @@ Tables are printed; ``benchmarks/results/planners.json`` gets every run and the 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.util
 import json
 import os
+import select
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -83,25 +85,32 @@ def run_process(
         proc = subprocess.Popen(
             cmd, stdout=out, stderr=err, cwd=cwd, env=CHILD_ENV, start_new_session=True
         )
-        deadline = start + timeout
         status: int | None = None
-        rusage = None
-        while True:
-            pid, code, usage = os.wait4(proc.pid, os.WNOHANG)
-            if pid:
-                status, rusage = os.waitstatus_to_exitcode(code), usage
-                break
-            if time.perf_counter() > deadline:
+        # woken when the child ends (a pidfd is readable then), not by polling: a 5 ms poll
+        # added up to 5 ms to each run, 4 % of ours at Cranfield-17 and nothing of FD's
+        with _ended(proc.pid) as ended:
+            if select.select([ended], [], [], timeout)[0]:
+                _, code, rusage = os.wait4(proc.pid, 0)
+                status = os.waitstatus_to_exitcode(code)
+            else:
                 os.killpg(proc.pid, signal.SIGKILL)
                 _, _, rusage = os.wait4(proc.pid, 0)
-                break
-            time.sleep(0.005)
         proc.returncode = status if status is not None else -9
         seconds = time.perf_counter() - start
         err.seek(0)
         lines = err.read().decode(errors="replace").strip().splitlines()
     peak = rusage.ru_maxrss / 1024 if rusage else 0.0
     return status, seconds, peak, lines[-1] if lines else ""
+
+
+@contextlib.contextmanager
+def _ended(pid: int) -> Iterator[int]:
+    """A file descriptor that becomes readable when process ``pid`` ends (Linux's pidfd)."""
+    fd = os.pidfd_open(pid)
+    try:
+        yield fd
+    finally:
+        os.close(fd)
 
 
 def fast_downward() -> Path | None:
