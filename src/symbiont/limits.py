@@ -20,7 +20,6 @@ takes milliseconds (``benchmarks/README.md``).
 from __future__ import annotations
 
 import os
-import re
 
 from symbiont.values import frozen
 
@@ -90,6 +89,8 @@ def too_deep(text: str, kind: str, max_depth: int) -> int | None:
     only when the text has more opening brackets than ``max_depth`` (start-up, issue 9)."""
     if sum(text.count(b) for b in _OPENING[kind]) <= max_depth:
         return None  # no bracket can open deeper than the number of opening brackets
+    import re  # only past the count above (start-up, issue 9)
+
     depth = 0
     quote = ""
     comment = False

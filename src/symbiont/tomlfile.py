@@ -23,8 +23,6 @@ longest prefix of it that was.
 
 from __future__ import annotations
 
-import re
-
 from symbiont import plaintoml
 from symbiont.errors import InputError
 from symbiont.limits import limits, too_deep
@@ -90,6 +88,7 @@ class TomlFile(_Generic[E]):
 
     @classmethod
     def _tomllib(cls, source: Source, error: type[E]) -> dict[str, Any]:
+        import re
         import tomllib
 
         try:
@@ -105,6 +104,8 @@ class TomlFile(_Generic[E]):
 
     @staticmethod
     def _decode_error(e: tomllib.TOMLDecodeError, source: Source, error: type[E]) -> E:
+        import re
+
         m = re.search(_DECODE_PLACE, str(e))
         line, col = (int(m.group(1)), int(m.group(2))) if m else source.place(len(source.text))
         msg = re.sub(_DECODE_WHERE, "", str(e))

@@ -93,6 +93,18 @@ def test_the_search_planner_loads_no_other_subsystem_nor_dataclasses() -> None:
     assert not {"symbiont.planning.symmetry", "symbiont.planning.improve"} & loaded
 
 
+def test_reading_a_job_and_planning_it_imports_no_regular_expressions() -> None:
+    """The job's files are read, a plan made and rendered without ``re`` (and ``enum``'s
+    share of it): the lexer splits on whitespace, the rarer scans import ``re`` when run."""
+    loaded = _loaded(
+        "import symbiont.job, symbiont.interface.render, symbiont.planning.search\n"
+        "from symbiont.job import load_job, read_job_file\n"
+        "load_job(read_job_file('examples/cranfield'))"
+    )
+    assert "re" not in loaded
+    assert not NOT_ON_THE_PLAN_PATH & loaded
+
+
 @pytest.mark.parametrize("flag", ["--help", "--version"])
 def test_help_and_version_load_no_command_module(flag: str) -> None:
     code = (

@@ -9,14 +9,19 @@ from __future__ import annotations
 
 import enum
 import os
-import re
 import stat
 
 from symbiont.errors import InputError
 from symbiont.limits import limits, long_line
 from symbiont.paths import file_path
 
-_TOKEN = re.compile(r"[(),]|[^ \t\r\n\f\v(),]+")
+_TOKEN = r"[(),]|[^ \t\r\n\f\v(),]+"
+"""A token, as a regular expression: what ``Source.tokens`` reads without one (start-up)."""
+_NOT_SPACE_HERE = "\x1c\x1d\x1e\x1f"
+"""What ``str.split()`` takes for whitespace in ASCII text and ``_TOKEN`` does not."""
+_NOT_SPACE_HERE_UNICODE = _NOT_SPACE_HERE + "\x85\xa0\u1680\u2000\u2001\u2002\u2003\u2004"
+_NOT_SPACE_HERE_UNICODE += "\u2005\u2006\u2007\u2008\u2009\u200a\u2028\u2029\u202f\u205f\u3000"
+"""The same in any text: each character ``str.isspace`` but the six of ``_TOKEN``."""
 _FORBIDDEN = r"[^!-~]|[,#()*]"
 """What 2.2.1's alphachar is not: printable ASCII except space, comma, '#', '(', ')', '*'
 (compiled only for a text that has one: start-up, issue 9)."""
@@ -186,14 +191,30 @@ class Source:
 
     def tokens(self) -> list[Token]:
         """The tokens of the whole text, ending with an EOF token."""
+        text = self.text
         out: list[Token] = []
         append = out.append
         kinds = _PUNCTUATION
         word = TokenKind.WORD
-        for m in _TOKEN.finditer(self.text):
-            text = m.group()
-            append(Token(kinds.get(text, word), text, m.start()))
-        append(Token(TokenKind.EOF, "", len(self.text)))
+        extra = _NOT_SPACE_HERE if text.isascii() else _NOT_SPACE_HERE_UNICODE
+        if any(c in text for c in extra):  # whitespace to str.split, not to _TOKEN: rare
+            import re
+
+            for m in re.finditer(_TOKEN, text):
+                piece = m.group()
+                append(Token(kinds.get(piece, word), piece, m.start()))
+        else:
+            # Without the regular expression (start-up, issue 9): the same tokens, as the
+            # pieces between whitespace once each of ``(),`` is a piece of its own, and each
+            # found from the end of the one before (only whitespace lies between the two).
+            spaced = text.replace("(", " ( ").replace(")", " ) ").replace(",", " , ")
+            find = text.find
+            at = 0
+            for piece in spaced.split():
+                at = find(piece, at)
+                append(Token(kinds.get(piece, word), piece, at))
+                at += len(piece)
+        append(Token(TokenKind.EOF, "", len(text)))
         return out
 
 
@@ -202,6 +223,8 @@ def forbidden_char(text: str, start: int = 0) -> int:
     rest = text[start:] if start else text
     if rest.isascii() and rest.isprintable() and not any(c in rest for c in " ,#()*"):
         return -1  # printable ASCII, and none of 2.2.1's exclusions
+    import re  # for a text that has one: bad input (start-up, issue 9)
+
     m = re.compile(_FORBIDDEN).search(text, start)
     return -1 if m is None else m.start()
 
