@@ -209,10 +209,11 @@ class Source:
             # found from the end of the one before (only whitespace lies between the two).
             spaced = text.replace("(", " ( ").replace(")", " ) ").replace(",", " , ")
             find = text.find
+            new = tuple.__new__  # what Token(...) calls, without its Python frame
             at = 0
             for piece in spaced.split():
                 at = find(piece, at)
-                append(Token(kinds.get(piece, word), piece, at))
+                append(new(Token, (kinds.get(piece, word), piece, at)))
                 at += len(piece)
         append(Token(TokenKind.EOF, "", len(text)))
         return out
@@ -221,7 +222,16 @@ class Source:
 def forbidden_char(text: str, start: int = 0) -> int:
     """Index of the first character of ``text[start:]`` not allowed in an identifier, or -1."""
     rest = text[start:] if start else text
-    if rest.isascii() and rest.isprintable() and not any(c in rest for c in " ,#()*"):
+    if (
+        rest.isascii()
+        and rest.isprintable()
+        and " " not in rest
+        and "," not in rest
+        and "#" not in rest
+        and "(" not in rest
+        and ")" not in rest
+        and "*" not in rest
+    ):
         return -1  # printable ASCII, and none of 2.2.1's exclusions
     import re  # for a text that has one: bad input (start-up, issue 9)
 

@@ -49,6 +49,9 @@ from symbiont.language.terms import (
 from symbiont.values import frozen
 
 KEYWORDS = ("PRECONDITIONS:", "DELETE_LIST:", "ADD_LIST:", "END")
+_WORD, _LPAREN, _COMMA, _RPAREN, _EOF = (
+    TokenKind.WORD, TokenKind.LPAREN, TokenKind.COMMA, TokenKind.RPAREN, TokenKind.EOF
+)  # fmt: skip
 _LISTS = ("PRECONDITIONS", "DELETE_LIST", "ADD_LIST")
 
 
@@ -119,30 +122,39 @@ class _Reader:
         return _RawParam(text, tok.offset)
 
     def condition(self, what: str = "a condition") -> _RawCondition:
-        tok = self.peek
-        if tok.kind is not TokenKind.WORD or tok.text in KEYWORDS:
+        # the reader's position kept in a local, read and moved as ``peek``/``advance`` do
+        # (the hot loop of reading the rules: start-up, issue 9)
+        tokens = self.tokens
+        i = self.i
+        tok = tokens[i]
+        if tok.kind is not _WORD or tok.text in KEYWORDS:
             raise self.expected(what)
-        self.advance()
+        self.i = i = i + 1
         name = self.identifier(tok, what)
         params: list[_RawParam] = []
-        if self.peek.kind is TokenKind.LPAREN:
-            self.advance()
+        if tokens[i].kind is _LPAREN:
+            i += 1
             while True:
-                p = self.peek
-                if p.kind is not TokenKind.WORD:
+                p = tokens[i]
+                if p.kind is not _WORD:
+                    self.i = i
                     raise self.expected(f"a parameter of {name}")
                 if p.text in KEYWORDS:  # 'B( END': not a parameter but an unclosed '('
                     raise self.fail(
                         p.offset, f"expected a parameter of {name}, found the keyword {p.text!r}"
                     )
-                self.advance()
+                i += 1
                 params.append(self.parameter(p))
-                sep = self.advance()
-                if sep.kind is TokenKind.RPAREN:
+                sep = tokens[i]
+                if sep.kind is _RPAREN:
+                    i += 1
                     break
-                if sep.kind is not TokenKind.COMMA:
+                if sep.kind is not _COMMA:
+                    self.i = i if sep.kind is _EOF else i + 1
                     raise self.expected(f"',' or ')' in the parameters of {name}", sep)
-            if self.peek.kind is TokenKind.LPAREN:
+                i += 1
+            self.i = i
+            if tokens[i].kind is _LPAREN:
                 raise self.expected(f"the end of {name}(...)")
         return _RawCondition(name, tuple(params), tok.offset)
 
@@ -154,14 +166,17 @@ class _Reader:
 
     def conditions_until_end(self, list_name: str, header: str) -> list[_RawCondition]:
         out: list[_RawCondition] = []
+        tokens = self.tokens
+        what = ""
         while True:
-            tok = self.peek
-            if tok.kind is TokenKind.WORD and tok.text == "END":
-                self.advance()
+            tok = tokens[self.i]
+            if tok.kind is _WORD and tok.text == "END":
+                self.i += 1
                 return out
-            if tok.kind is TokenKind.EOF or (tok.kind is TokenKind.WORD and tok.text in KEYWORDS):
+            if tok.kind is _EOF or (tok.kind is _WORD and tok.text in KEYWORDS):
                 raise self.expected(f"'END' to close the {list_name} of {header}")
-            out.append(self.condition(f"a condition or 'END' in the {list_name} of {header}"))
+            what = what or f"a condition or 'END' in the {list_name} of {header}"
+            out.append(self.condition(what))
 
 
 def _place(source: Source, offset: int) -> SourcePlace:
