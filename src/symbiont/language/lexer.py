@@ -10,6 +10,7 @@ from __future__ import annotations
 import enum
 import os
 import stat
+from itertools import repeat  # imported already, by collections
 
 from symbiont.errors import InputError
 from symbiont.limits import limits, long_line
@@ -192,30 +193,32 @@ class Source:
     def tokens(self) -> list[Token]:
         """The tokens of the whole text, ending with an EOF token."""
         text = self.text
-        out: list[Token] = []
-        append = out.append
         kinds = _PUNCTUATION
         word = TokenKind.WORD
         extra = _NOT_SPACE_HERE if text.isascii() else _NOT_SPACE_HERE_UNICODE
         if any(c in text for c in extra):  # whitespace to str.split, not to _TOKEN: rare
             import re
 
-            for m in re.finditer(_TOKEN, text):
-                piece = m.group()
-                append(Token(kinds.get(piece, word), piece, m.start()))
+            found = [(m.group(), m.start()) for m in re.finditer(_TOKEN, text)]
+            pieces = [piece for piece, _ in found]
+            offsets = [at for _, at in found]
         else:
             # Without the regular expression (start-up, issue 9): the same tokens, as the
             # pieces between whitespace once each of ``(),`` is a piece of its own, and each
             # found from the end of the one before (only whitespace lies between the two).
-            spaced = text.replace("(", " ( ").replace(")", " ) ").replace(",", " , ")
+            pieces = text.replace("(", " ( ").replace(")", " ) ").replace(",", " , ").split()
             find = text.find
-            new = tuple.__new__  # what Token(...) calls, without its Python frame
+            offsets = []
+            offset = offsets.append
             at = 0
-            for piece in spaced.split():
+            for piece in pieces:
                 at = find(piece, at)
-                append(new(Token, (kinds.get(piece, word), piece, at)))
+                offset(at)
                 at += len(piece)
-        append(Token(TokenKind.EOF, "", len(text)))
+        # made by tuple.__new__, what Token(...) calls, without its Python frame per token
+        kinds_of = map(kinds.get, pieces, repeat(word))
+        out = list(map(tuple.__new__, repeat(Token), zip(kinds_of, pieces, offsets, strict=True)))
+        out.append(Token(TokenKind.EOF, "", len(text)))
         return out
 
 
