@@ -207,20 +207,18 @@ class _Made:
     """A step made by ``_reachable_steps``: its ADD list at once (reachability needs it), the
     rest when ground relevance keeps it (most Cranfield steps are dropped; issue 9)."""
 
-    __slots__ = ("use", "binding", "add_list", "made")
+    __slots__ = ("use", "binding", "add_list", "made", "conditions")
 
     def __init__(
-        self,
-        use: OperatorUse,
-        binding: Mapping[Variable, Param],
-        add_list: tuple[Condition, ...],
-        made: PlanStep | None = None,
-    ) -> None:
+        self, use: OperatorUse, binding: Mapping[Variable, Param], add_list: tuple[Condition, ...],
+        conditions: _Conditions, made: PlanStep | None = None,
+    ) -> None:  # fmt: skip
         self.use, self.binding, self.add_list, self.made = use, binding, add_list, made
+        self.conditions = conditions
 
     def step(self) -> PlanStep:
         if self.made is None:
-            self.made = _step(self.use, self.binding, self.add_list)
+            self.made = _step(self.use, self.binding, self.add_list, self.conditions)
         return self.made
 
 
@@ -234,6 +232,7 @@ def _reachable_steps(
     """Forward, delete-relaxed: the instances of relevant uses whose preconditions are reached,
     and the conditions reached (the state and what the steps add)."""
     reach = WorldModel(problem.state)
+    made_: _Conditions = {(c.name, c.args): c for c in reach}  # one object per condition
     steps: list[_Made] = []
     seen: set[tuple[int, tuple[Param, ...]]] = set()
     skipped: dict[str, None] = {}
@@ -261,19 +260,20 @@ def _reachable_steps(
                 if key in seen:
                     continue
                 added = op.add_list[u.add]
-                if check and match_ground(u.pattern, _fill(added, binding), {}) is None:
+                if check and match_ground(u.pattern, _fill(added, binding, made_), {}) is None:
                     continue  # another use's instance, or none
                 seen.add(key)
                 use = lifted[op.index]
                 if fast[op.index]:
-                    made = _Made(use, binding, tuple(_fill(c, binding) for c in use.add_list))
+                    add_list = tuple([_fill(c, binding, made_) for c in use.add_list])
+                    made = _Made(use, binding, add_list, made_)
                 else:
                     try:
                         step, _ = instantiate(use, binding, problem.types)
                     except UninstantiableError as e:
                         skipped.setdefault(str(e))
                         continue
-                    made = _Made(use, binding, step.add_list, step)
+                    made = _Made(use, binding, step.add_list, made_, step)
                 steps.append(made)
                 for a in made.add_list:
                     if reach.add(a):
@@ -351,31 +351,39 @@ def _groundable(use: OperatorUse) -> bool:
     return all(Wildcard.ANY not in c.args for c in (use.header, *use.add_list))
 
 
-def _fill(c: Condition, binding: Mapping[Variable, Param]) -> Condition:
+_Conditions = dict[tuple[str, tuple[Param, ...]], Condition]
+"""The conditions made, by name and parameters: each once, so that dictionaries find them by
+identity, without ``Condition.__eq__`` (grounding's hot loop, issue 9)."""
+
+
+def _fill(c: Condition, binding: Mapping[Variable, Param], made: _Conditions) -> Condition:
     """``c`` under a binding of every one of its variables to a constant (2.3.7)."""
     args = c.args
     for a in args:
         if type(a) is VarRef:
-            return Condition(
-                c.name,
-                tuple(
-                    [f"{binding[x.variable]}{x.suffix}" if type(x) is VarRef else x for x in args]
-                ),
-            )
+            values = [f"{binding[x.variable]}{x.suffix}" if type(x) is VarRef else x for x in args]
+            key = (c.name, tuple(values))
+            found = made.get(key)
+            if found is None:
+                found = made[key] = Condition(*key)
+            return found
     return c
 
 
 def _step(
-    use: OperatorUse, binding: Mapping[Variable, Param], add_list: tuple[Condition, ...]
+    use: OperatorUse,
+    binding: Mapping[Variable, Param],
+    add_list: tuple[Condition, ...],
+    made: _Conditions,
 ) -> PlanStep:
     """``instantiate``'s step when ``binding`` gives every variable a constant: the same
     conditions, substituted directly (grounding's hot loop, issue 9)."""
     return PlanStep(
         use.operator,
-        _fill(use.header, binding),
-        tuple(_fill(c, binding) for c in use.preconditions),
+        _fill(use.header, binding, made),
+        tuple([_fill(c, binding, made) for c in use.preconditions]),
         add_list,
-        tuple(_fill(c, binding) for c in use.delete_list),
+        tuple([_fill(c, binding, made) for c in use.delete_list]),
     )
 
 
