@@ -276,7 +276,7 @@ def uniform_cost(
     keep = [~_mask(a.delete) for a in actions]
     cost = [a.cost for a in actions]
     goals = [_mask(alternative) for alternative in goal]
-    numbered = range(len(actions))
+    numbered = list(enumerate(pre))
     start = _mask(init)
     parents: dict[int, tuple[int, int]] = {start: (-1, -1)}
     g_best: dict[int, float] = {start: 0.0}
@@ -288,13 +288,14 @@ def uniform_cost(
         g, _, s = pop(open_list)
         if s in closed:
             continue
-        if any(m & s == m for m in goals):
-            path: list[int] = []
-            while True:
-                s, a = parents[s]
-                if a < 0:
-                    return Outcome(tuple(reversed(path)))
-                path.append(a)
+        for m in goals:  # not any(...): a generator per state costs more than the test
+            if m & s == m:
+                path: list[int] = []
+                while True:
+                    s, a = parents[s]
+                    if a < 0:
+                        return Outcome(tuple(reversed(path)))
+                    path.append(a)
         if len(closed) >= cap:
             return None
         closed.add(s)
@@ -302,8 +303,8 @@ def uniform_cost(
         reason = budget.exceeded()
         if reason:
             return Outcome(None, reason, limit=True)
-        for a in numbered:
-            if pre[a] & s == pre[a]:
+        for a, need in numbered:
+            if need & s == need:
                 t = (s & keep[a]) | add[a]
                 ng = g + cost[a]
                 if t not in closed and ng < g_best.get(t, INF):

@@ -108,11 +108,13 @@ class RelaxedTask:
         heapq.heapify(heap)
         goal = self.goal_set
         pre_of = self.pre_of
+        if not stop_at_goal:
+            goal = frozenset()
         while heap:
             c, p = pop(heap)
             if c > cost[p]:
                 continue
-            if stop_at_goal and p in goal:
+            if p in goal:
                 break
             for a in pre_of[p]:
                 if combine_max:
@@ -120,8 +122,9 @@ class RelaxedTask:
                         acc[a] = c
                 else:
                     acc[a] += c
-                unsat[a] -= 1
-                if unsat[a] == 0:
+                left = unsat[a] - 1
+                unsat[a] = left
+                if not left:
                     new = acc[a] + action_cost[a]
                     for q in add[a]:
                         if new < cost[q]:

@@ -168,7 +168,8 @@ class SearchPlanner:
         task = _ground(self.name, problem)
         if isinstance(task, PlanResult):
             return task
-        staged = self.staged(task, budget)
+        focus = Focus(task)
+        staged = self.staged(task, budget, focus)
         goal = _task_goal(task)
         if staged.path is None and not staged.limit:
             # a dead end of the stages: search the whole task from the start
@@ -176,7 +177,7 @@ class SearchPlanner:
         if staged.path is None:
             return _finish(self.name, problem, task, staged, budget)
         path: tuple[int, ...] = staged.path
-        relaxed = h_ff(RelaxedTask.of(task), task.init).value
+        relaxed = h_ff(focus.relaxed, task.init).value  # the whole task's, as the focus's
         limit, seconds = budget.limits.max_iterations, budget.limits.max_seconds
         if len(path) > self.second_opinion * relaxed + 2 and budget.expanded < limit:
             # much longer than the relaxed plan: the agenda's order may have cost steps
@@ -213,9 +214,9 @@ class SearchPlanner:
 
         return search
 
-    def staged(self, task: GroundTask, budget: Budget) -> Outcome:
+    def staged(self, task: GroundTask, budget: Budget, focus: Focus | None = None) -> Outcome:
         index = {id(a): i for i, a in enumerate(task.actions)}
-        focus = Focus(task)
+        focus = focus or Focus(task)
         n = len(task.atoms)
         stages: list[tuple[list[int], Goal]] = []
         achievers = [a for a in task.actions if set(a.add) & set(task.goal)]
