@@ -249,6 +249,9 @@ def json_text(value: object) -> str:
     return "".join(out)
 
 
+_STRINGS = {str}
+
+
 def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str], str]) -> None:
     kind = type(value)
     if kind is str:
@@ -262,10 +265,21 @@ def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str
         for k, v in value.items():  # type: ignore[attr-defined]
             if type(k) is not str:
                 raise _NotPlain
-            out.append(sep)
-            out.append(quote(k))
-            out.append(": ")
-            _json_into(v, out, inner, quote)
+            # a string, an integer or a list of strings (the EMT's conditions, the task tree's
+            # elements) at once, without a call (issue 9)
+            t = type(v)
+            if t is str:
+                out.append(f"{sep}{quote(k)}: {quote(v)}")
+            elif t is int:
+                out.append(f"{sep}{quote(k)}: {int.__repr__(v)}")
+            elif t is list and not v:
+                out.append(f"{sep}{quote(k)}: []")
+            elif t is list and set(map(type, v)) == _STRINGS:
+                more = "," + inner + " "
+                out.append(f"{sep}{quote(k)}: [{inner} {more.join(map(quote, v))}{inner}]")
+            else:
+                out.append(f"{sep}{quote(k)}: ")
+                _json_into(v, out, inner, quote)
             sep = "," + inner
         out.append(newline + "}")
     elif kind is list or kind is tuple:
@@ -274,7 +288,7 @@ def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str
             return
         inner = newline + " "
         items: Sequence[object] = value  # type: ignore[assignment]
-        if all(type(v) is str for v in items):  # the EMT's lists of conditions: at once
+        if set(map(type, items)) == _STRINGS:  # the EMT's lists of conditions: at once
             sep = "," + inner
             out.append(f"[{inner}{sep.join(map(quote, items))}{newline}]")  # type: ignore[arg-type]
             return
