@@ -166,26 +166,31 @@ def coverage_text(coverage: MonitoringCoverage, per_row: bool = False, width: in
     return "\n".join([*lines, coverage_total_line(coverage)]) + "\n"
 
 
-def emt_json(emt: ExecutionMonitoringTable, rows: bool = False) -> list[dict[str, Any]]:
+def emt_json(
+    emt: ExecutionMonitoringTable, rows: bool = False, names: dict[int, str] | None = None
+) -> list[dict[str, Any]]:
     """One object per row; the continuing conditions are in ``continuing_spans_json``, and
-    also in each row with ``rows`` (``--emt-rows``: quadratic in plan length)."""
+    also in each row with ``rows`` (``--emt-rows``: quadratic in plan length).
+
+    ``names``: the text of each step's name already made, by the step's ``id``."""
     if rows:
         return [
             {
                 "subtask": str(r.subtask),
-                "preconditions": [str(c) for c in r.preconditions],
-                "continuing": [str(c) for c in r.continuing],
-                "add": [str(c) for c in r.add_list],
-                "delete": [str(c) for c in r.delete_list],
+                "preconditions": list(map(str, r.preconditions)),
+                "continuing": list(map(str, r.continuing)),
+                "add": list(map(str, r.add_list)),
+                "delete": list(map(str, r.delete_list)),
             }
             for r in emt
         ]
+    names = names or {}
     return [
         {
-            "subtask": str(s.name),
-            "preconditions": [str(c) for c in s.preconditions],
-            "add": [str(c) for c in s.add_list],
-            "delete": [str(c) for c in s.delete_list],
+            "subtask": names.get(id(s)) or str(s.name),
+            "preconditions": list(map(str, s.preconditions)),
+            "add": list(map(str, s.add_list)),
+            "delete": list(map(str, s.delete_list)),
         }
         for s in emt.steps
     ]
@@ -194,17 +199,24 @@ def emt_json(emt: ExecutionMonitoringTable, rows: bool = False) -> list[dict[str
 def continuing_spans_json(emt: ExecutionMonitoringTable) -> list[dict[str, Any]]:
     """Each CONTINUING CONDITION once with the plan numbers of its first and last row
     (1-based, inclusive), in the order of the step that added it: linear in plan length."""
+    # a span's rows are added_by + 1 .. until - 1 (0-based), at least one
     return [
-        {"condition": str(s.condition), "from": s.rows[0] + 1, "to": s.rows[-1] + 1}
+        {"condition": str(s.condition), "from": s.added_by + 2, "to": s.until}
         for s in emt.continuing_spans()
     ]
 
 
-def tree_json(tree: TaskTree) -> dict[str, Any]:
+def tree_json(tree: TaskTree, names: dict[int, str] | None = None) -> dict[str, Any]:
+    """``names``: as ``emt_json``'s."""
+    names = names or {}
     return {
         "job": tree.job,
         "subtasks": [
-            {"id": s.id, "name": s.name, "elements": [str(e) for e in s.elements]}
+            {
+                "id": s.id,
+                "name": s.name,
+                "elements": [names.get(id(e)) or str(e) for e in s.elements],
+            }
             for s in tree.subtasks
         ],
     }
@@ -213,14 +225,18 @@ def tree_json(tree: TaskTree) -> dict[str, Any]:
 def plan_json(
     result: PlanResult, emt: ExecutionMonitoringTable, tree: TaskTree, emt_rows: bool = False
 ) -> dict[str, Any]:
-    """The one JSON object of ``symbiont plan --format json`` (``emt_rows``: ``--emt-rows``)."""
+    """The one JSON object of ``symbiont plan --format json`` (``emt_rows``: ``--emt-rows``).
+
+    Each step's name is made text once (the plan, the EMT and the task tree show it)."""
+    plan = list(result.plan)
+    names = dict(zip(map(id, result.steps), plan, strict=True))
     return {
         "goal": str(result.goal),
         "planner": result.planner,
-        "plan": list(result.plan),
-        "emt": emt_json(emt, rows=emt_rows),
+        "plan": plan,
+        "emt": emt_json(emt, rows=emt_rows, names=names),
         "continuing_spans": continuing_spans_json(emt),
-        "task_tree": tree_json(tree),
+        "task_tree": tree_json(tree, names),
     }
 
 

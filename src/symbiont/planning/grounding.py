@@ -254,16 +254,15 @@ def _reachable_steps(
                 continue
             op = u.op
             variables = variables_of[op.index]
-            pre = lifted[op.index].preconditions
-            for binding in _instances(u, variables, pre, reach, unifier, terms, free):
+            use = lifted[op.index]  # its variables are the binding's keys: found by identity
+            added = use.add_list[u.add]
+            for binding in _instances(u, variables, use.preconditions, reach, unifier, terms, free):
                 key = (op.index, tuple(map(binding.__getitem__, variables)))
                 if key in seen:
                     continue
-                added = op.add_list[u.add]
                 if check and match_ground(u.pattern, _fill(added, binding, made_), {}) is None:
                     continue  # another use's instance, or none
                 seen.add(key)
-                use = lifted[op.index]
                 if fast[op.index]:
                     add_list = tuple([_fill(c, binding, made_) for c in use.add_list])
                     made = _Made(use, binding, add_list, made_)
