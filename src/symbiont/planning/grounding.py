@@ -182,9 +182,9 @@ def _relevant_uses(
             if variables is None:
                 variables = variables_of[op.index] = op.variables()
             for v in variables:
-                if v not in bound:
-                    continue
-                value = resolve(VarRef(v), bound)
+                value = bound.get(v)  # resolved: resolve(VarRef(v), bound), without the VarRef
+                if value is not None and type(value) is not str:
+                    value = resolve(value, bound)
                 if type(value) is str:
                     fixed[v] = value
             if any(value not in terms.terms for value in fixed.values()):
@@ -236,8 +236,9 @@ def _reachable_steps(
     steps: list[_Made] = []
     seen: set[tuple[int, tuple[Param, ...]]] = set()
     skipped: dict[str, None] = {}
-    needs = [{p.name for p in u.op.preconditions} for u in uses]
     ops = {u.op.index: u.op for u in uses}
+    names_of = {i: {p.name for p in op.preconditions} for i, op in ops.items()}
+    needs = [names_of[u.op.index] for u in uses]
     lifted = {i: _interned(op) for i, op in ops.items()}
     variables_of = {i: op.variables() for i, op in ops.items()}
     fast = {i: _groundable(use) for i, use in lifted.items()}
@@ -420,10 +421,10 @@ def _instances(
     (less those whose ADD condition cannot match the use's pattern: ``_Domains``)."""
     join = _join(preconditions, 0, reach, unifier.types, dict(use.fixed), terms.terms)
     for binding in join:
-        free = [v for v in variables if v not in binding]
-        if not free:
+        if len(binding) == len(variables):  # its keys are among ``variables``: all bound
             yield binding
             continue
+        free = [v for v in variables if v not in binding]
         domains = [free_values.of(v) for v in free]
         for values in itertools.product(*domains):
             yield {**binding, **dict(zip(free, values, strict=True))}
