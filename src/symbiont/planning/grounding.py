@@ -140,12 +140,10 @@ _PATTERN_SCOPE = -2
 
 
 def _canonical(c: Condition, texts: frozenset[str]) -> Condition:
-    """``c`` with its variables renamed in order of appearance, unknown texts generalised.
-
-    A pattern ``*x`` + text matches what ends with the text; a text the rules do not write is
+    """``c`` with its variables renamed in order of appearance, unknown texts generalised: a
+    pattern ``*x`` + text matches what ends with the text; a text the rules do not write is
     shortened to the longest written text it ends with (a weaker pattern), so patterns are
-    finitely many.
-    """
+    finitely many."""
     names: dict[Variable, Variable] = {}
     args: list[Param] = []
     for a in c.args:
@@ -440,11 +438,10 @@ def _join(
 ) -> Iterator[dict[Variable, str]]:
     """Bindings under which every precondition from ``i`` on is a reached condition.
 
-    ``world.matches`` of each precondition under ``binding``, inlined (grounding's hot loop,
-    issue 9): every value bound is a constant here, and every reached condition is ground, so
-    a variable either takes the part of the reached parameter before its text (of its type, if
-    it has one: 2.3.1) or, bound already, must give that parameter; ``-`` matches anything.
-    The candidates are the world model's, in its order, so the steps come in the same order.
+    ``world.matches`` inlined (hot loop, issue 9): values bound are constants, reached
+    conditions ground, so a variable takes the part of the reached parameter before its text
+    (of its type: 2.3.1) or, bound, must give it; ``-`` matches anything. The candidates come
+    in the world model's order, so the steps do too.
     """
     if i == len(preconditions):
         yield binding
@@ -528,7 +525,7 @@ def _needed(
                 continue
             kept.add(i)
             for p in steps[i].step().preconditions:
-                for w in _witnesses(p, reachable, cache):
+                for w in _witnesses(p, reachable, cache) if Wildcard.ANY in p.args else (p,):
                     if w not in needed:
                         needed[w] = None
                         queue.append(w)
@@ -572,18 +569,24 @@ def _number(
             deleted[d] = hit
         return hit
 
+    wild: dict[int, bool] = {}
     for s in steps:
-        add = tuple(index[a] for a in s.add_list if a in index)
-        parts = [deletes(d) for d in s.delete_list]
-        parts = [p for p in parts if p]
+        add = tuple([i for i in map(index.get, s.add_list) if i is not None])
+        parts = [p for p in map(deletes, s.delete_list) if p]
         # one shared tuple when a single condition deletes (Move_Arm's At(Hand,-)): the
         # task stays linear in size; deleting then adding (2.3.2) keeps what is also added
         delete = parts[0] if len(parts) == 1 else tuple(dict.fromkeys(i for p in parts for i in p))
+        cost = costs.get(s.name.name, 1.0)
+        if id(s.operator) not in wild:  # a precondition of the rule has '-', so has the step's
+            wild[id(s.operator)] = any(Wildcard.ANY in p.args for p in s.operator.preconditions)
+        if not wild[id(s.operator)]:  # each precondition its own witness: one action
+            pre = tuple(dict.fromkeys([index[p] for p in s.preconditions]))
+            actions.append(GroundAction(s, pre, add, delete, cost))
+            continue
         choices = [
             [index[w] for w in witnesses_of]
             for witnesses_of in (_witnesses(p, reachable, witnesses) for p in s.preconditions)
         ]
-        cost = costs.get(s.name.name, 1.0)
         for pre in itertools.product(*choices):
             actions.append(GroundAction(s, tuple(dict.fromkeys(pre)), add, delete, cost))
     init = frozenset(index[c] for c in problem.state if c in index)
