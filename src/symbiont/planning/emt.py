@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 
-from symbiont.language.terms import Condition
+from symbiont.language.terms import Condition, Wildcard
 from symbiont.planning.steps import PlanStep, deleted_by
 from symbiont.planning.world import WorldModel
 from symbiont.values import frozen
@@ -147,6 +147,11 @@ def build_emt(steps: Sequence[PlanStep]) -> ExecutionMonitoringTable:
     spans: list[list[object]] = []
     for k, step in enumerate(steps):
         for c in (*step.preconditions, *step.delete_list):
+            if Wildcard.ANY not in c.args:  # deleted_by's ground case, without the call
+                if c in live:
+                    spans[open_span.pop(c)][2] = k
+                    live.remove(c)
+                continue
             for hit in deleted_by(c, live):
                 spans[open_span.pop(hit)][2] = k
                 live.remove(hit)

@@ -109,10 +109,8 @@ class Focus:
     def __init__(self, task: GroundTask) -> None:
         self.task = task
         self.relaxed = RelaxedTask.of(task)
-        self.achievers: list[list[int]] = [[] for _ in task.atoms]
-        for i, a in enumerate(task.actions):
-            for q in a.add:
-                self.achievers[q].append(i)
+        # the task's achievers of each atom, in action order (its goal atom's come last)
+        self.achievers: list[list[int]] = self.relaxed.adders
 
     def actions(self, state: State, goals: Sequence[int], slack: float) -> list[GroundAction]:
         cost, _ = self.relaxed.explore(state, combine_max=False, stop_at_goal=False)
