@@ -255,7 +255,8 @@ def _reachable_steps(
             variables = variables_of[op.index]
             use = lifted[op.index]  # its variables are the binding's keys: found by identity
             added = use.add_list[u.add]
-            for binding in _instances(u, variables, use.preconditions, reach, unifier, terms, free):
+            pre = use.preconditions
+            for binding in _instances(u, variables, pre, reach, unifier, terms, free, made_):
                 key = (op.index, tuple(map(binding.__getitem__, variables)))
                 if key in seen:
                     continue
@@ -305,10 +306,9 @@ def _fixed(use: _Use, lifted: OperatorUse) -> bool:
 
 
 class _Domains:
-    """What a variable that no precondition binds ranges over in ``use``'s instances: its
-    type's objects or the universe (2.2.4), less the values under which the ADD condition
-    cannot match the use's pattern (a text the pattern's parameter ends with, or a constant
-    it is), so that ``_instances`` does not make instances the match refuses anyway."""
+    """What a variable no precondition binds ranges over in ``use``'s instances: its type's
+    objects or the universe (2.2.4), less the values under which the ADD condition cannot match
+    the use's pattern (a text it ends with, or a constant it is): instances it would refuse."""
 
     __slots__ = ("use", "added", "terms", "problem", "made")
 
@@ -414,10 +414,11 @@ def _instances(
     unifier: Unifier,
     terms: Universe,
     free_values: _Domains,
+    made: _Conditions,
 ) -> Iterator[dict[Variable, str]]:
     """Full bindings of ``use`` over the universe under which every precondition is reached
     (less those whose ADD condition cannot match the use's pattern: ``_Domains``)."""
-    join = _join(preconditions, 0, reach, unifier.types, dict(use.fixed), terms.terms)
+    join = _join(preconditions, 0, reach, (unifier.types, terms.terms, made), dict(use.fixed))
     for binding in join:
         if len(binding) == len(variables):  # its keys are among ``variables``: all bound
             yield binding
@@ -432,11 +433,11 @@ def _join(
     preconditions: Sequence[Condition],
     i: int,
     reach: WorldModel,
-    types: ObjectTypes,
+    context: tuple[ObjectTypes, frozenset[str], _Conditions],
     binding: dict[Variable, str],
-    terms: frozenset[str],
 ) -> Iterator[dict[Variable, str]]:
-    """Bindings under which every precondition from ``i`` on is a reached condition.
+    """Bindings under which every precondition from ``i`` on is a reached condition
+    (``context``: the object types, the universe's terms and the conditions made).
 
     ``world.matches`` inlined (hot loop, issue 9): values bound are constants, reached
     conditions ground, so a variable takes the part of the reached parameter before its text
@@ -446,6 +447,7 @@ def _join(
     if i == len(preconditions):
         yield binding
         return
+    types, terms, made = context
     c = preconditions[i]
     args: list[Param] = []
     ground = True
@@ -460,8 +462,9 @@ def _join(
             ground = False
         args.append(a)
     if ground:
-        if Condition(c.name, tuple(args)) in reach:
-            yield from _join(preconditions, i + 1, reach, types, binding, terms)
+        key = (c.name, tuple(args))  # the condition made already, if it was: found by identity
+        if (made.get(key) or Condition(*key)) in reach:
+            yield from _join(preconditions, i + 1, reach, context, binding)
         return
     for atom in list(reach.candidates(c.name, tuple(args))):
         extra: dict[Variable, str] = {}
@@ -486,9 +489,9 @@ def _join(
                 extra[v] = q
         else:
             if not extra:  # a ground precondition that holds, or only '-' left to match
-                yield from _join(preconditions, i + 1, reach, types, binding, terms)
+                yield from _join(preconditions, i + 1, reach, context, binding)
             elif all(v in terms for v in extra.values()):
-                yield from _join(preconditions, i + 1, reach, types, {**binding, **extra}, terms)
+                yield from _join(preconditions, i + 1, reach, context, {**binding, **extra})
 
 
 def _witnesses(
