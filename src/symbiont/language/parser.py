@@ -55,10 +55,8 @@ _WORD, _LPAREN, _COMMA, _RPAREN, _EOF = (
 _LISTS = ("PRECONDITIONS", "DELETE_LIST", "ADD_LIST")
 
 
-@frozen
-class _RawParam:
-    text: str
-    offset: int
+_RawParam = Token
+"""A parameter as read: its token (its ``text`` and ``offset``)."""
 
 
 @frozen
@@ -108,7 +106,7 @@ class _Reader:
     def parameter(self, tok: Token) -> _RawParam:
         text = tok.text
         if text == "-":
-            return _RawParam(text, tok.offset)
+            return tok
         start = 1 if text[0] in "*#" else 0
         if start and len(text) == 1:
             raise self.fail(tok.offset, f"expected a name after {text!r}, found nothing")
@@ -119,7 +117,7 @@ class _Reader:
                 f"expected a parameter, found the character {describe_char(text[bad])}"
                 f" in {text!r} ({forbidden_reason(text[bad], in_parameter=True)})",
             )
-        return _RawParam(text, tok.offset)
+        return tok
 
     def condition(self, what: str = "a condition") -> _RawCondition:
         # the reader's position kept in a local, read and moved as ``peek``/``advance`` do
@@ -209,9 +207,12 @@ class _ParamBuilder:
     def build(self, raw: _RawParam) -> tuple[Param, str]:
         """The parameter and, for a variable, the spelling of its name."""
         text = raw.text
+        first = text[0]
+        if first != "*" and first != "#" and text != "-":
+            return text, ""  # a constant: most parameters
         if text == "-":
             return Wildcard.ANY, ""
-        if text[0] == "*":
+        if first == "*":
             ident = text[1:]
             folded = ident.casefold()
             base = next(b for b in self.bases if folded.startswith(b))
