@@ -76,11 +76,20 @@ def _gone(mark: str) -> list[int]:
     return left
 
 
+def _signals_as_at_a_terminal() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_to_symbiont_kills_fast_downward(signum: int, status: int) -> None:
     argv, env, mark = _plan(600)
-    with subprocess.Popen(argv, cwd=REPO, env=env, stdout=subprocess.DEVNULL) as proc:
+    # as at a terminal: a shell runs a background job (``make test &``) with SIGINT ignored,
+    # which the child would inherit and never see Ctrl-C
+    with subprocess.Popen(
+        argv, cwd=REPO, env=env, stdout=subprocess.DEVNULL, preexec_fn=_signals_as_at_a_terminal
+    ) as proc:
         for _ in range(1200):  # the export and the translator come first: up to 2 minutes
             if _search_started(mark) or proc.poll() is not None:
                 break
