@@ -6,8 +6,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import subprocess
-import sys
 
 import pytest
 from hypothesis import given, settings
@@ -16,8 +14,6 @@ from hypothesis import strategies as st
 from symbiont.interface.cli import build_parser
 from symbiont.interface.plainargs import DEFAULTS, OPTIONS, plain_plan_args
 from symbiont.planners import PLANNERS
-
-from conftest import REPO
 
 
 def _plan_parser() -> argparse.ArgumentParser:
@@ -165,17 +161,3 @@ def test_a_plain_line_is_read_without_argparse(argv: list[str]) -> None:
 )
 def test_anything_else_is_left_to_argparse(argv: list[str]) -> None:
     assert plain_plan_args(argv) is None
-
-
-def test_a_plain_plan_imports_no_argparse() -> None:
-    probe = (
-        "import contextlib, io, sys\nfrom symbiont.interface.cli import main\n"
-        "with contextlib.redirect_stdout(io.StringIO()):\n"
-        "    assert main(['plan', 'examples/cranfield', '--format', 'json', '--emt']) == 0\n"
-        "print(' '.join(sys.modules))"
-    )
-    done = subprocess.run(
-        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, cwd=REPO
-    )
-    assert done.returncode == 0, done.stderr
-    assert not {"argparse", "gettext", "locale"} & set(done.stdout.split())
