@@ -22,9 +22,9 @@ and no shared library is loaded for a number check or a bisection (``math``, ``_
 NOT_ON_THE_PLAN_PATH |= {"signal", "json", "math", "_bisect", "importlib"}
 NOT_ON_THE_PLAN_PATH |= {"pathlib", "urllib", "ipaddress", "fnmatch", "ntpath"}
 """Nor ``pathlib`` (with what it imports): the job's paths are text (``symbiont.paths``)."""
-NOT_ON_THE_PLAN_PATH |= {"argparse", "gettext", "locale"}
+NOT_ON_THE_PLAN_PATH |= {"argparse", "gettext", "locale", "re"}
 """Nor ``argparse`` (with the translations it asks for): a plain ``plan`` line is read by
-``symbiont.interface.plainargs``."""
+``symbiont.interface.plainargs``; nor ``re``, which argparse imported."""
 
 
 def _loaded(code: str) -> set[str]:
