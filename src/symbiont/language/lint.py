@@ -139,6 +139,17 @@ def _lint_prefixes(op: Operator, rule: str) -> list[LintWarning]:
     return out
 
 
+_SHOWN = 8
+"""At most this many conditions or variables named in one warning, then how many more."""
+
+
+def _some(names: list[str]) -> str:
+    """``names`` joined, the first ``_SHOWN`` of a longer list and the number left out."""
+    if len(names) <= _SHOWN:
+        return ", ".join(names)
+    return f"{', '.join(names[:_SHOWN])} and {len(names) - _SHOWN} more"
+
+
 def _lint_instantiation(op: Operator, rule: str) -> list[LintWarning]:
     if not op.add_list:
         return [LintWarning(op.place, rule, "the ADD_LIST is empty, so no goal selects this rule")]
@@ -156,27 +167,37 @@ def _lint_instantiation(op: Operator, rule: str) -> list[LintWarning]:
                 )
             )
     pre_vars = _vars(op.preconditions)
-    effects = (op.header, *op.add_list, *op.delete_list)
-    for a in op.add_list:
-        if Wildcard.ANY in a.args:
+    # Each distinct effect's untyped variables that no precondition binds, found once: a rule
+    # with thousands of ADD LIST lines (a pasted line repeated) is linted in linear time, and
+    # a condition written twice is named once (bad input, issue 15).
+    loose: list[tuple[Condition, set[Variable]]] = []
+    for c in dict.fromkeys((op.header, *op.add_list, *op.delete_list)):
+        unbound = {v: None for v in c.variables() if v.type is None and v not in pre_vars}
+        if unbound:
+            loose.append((c, set(unbound)))
+    found: dict[frozenset[Variable], tuple[list[Variable], list[str]]] = {}
+    for a in dict.fromkeys(op.add_list):
+        if Wildcard.ANY in a.args or not loose:
             continue
-        bound = pre_vars | _vars([a])
-        free: dict[Variable, None] = {}
-        stuck: list[str] = []
-        for c in effects:
-            missing = [v for v in c.variables() if v.type is None and v not in bound]
-            if missing:
-                stuck.append(str(c))
-                free.update(dict.fromkeys(missing))
-        if free:
-            names = ", ".join(map(str, free))
-            verb = "is" if len(free) == 1 else "are"
+        key = frozenset(v for v in a.variables() if v.type is None)
+        if key not in found:  # what the goal leaves unbound: the same for the same variables
+            free: dict[Variable, None] = {}
+            stuck: list[str] = []
+            for c, unbound in loose:
+                if not unbound <= key:
+                    stuck.append(str(c))
+                    free.update(dict.fromkeys(v for v in c.variables() if v in unbound - key))
+            found[key] = (list(free), stuck)
+        free_vars, stuck = found[key]
+        if free_vars:
+            names = _some(list(map(str, free_vars)))
+            verb = "is" if len(free_vars) == 1 else "are"
             out.append(
                 LintWarning(
-                    places.get(next(iter(free)), op.place),
+                    places.get(free_vars[0], op.place),
                     rule,
                     f"chosen for a goal matching {a}, {names} {verb} bound by neither the goal"
-                    f" nor a precondition, so {', '.join(stuck)} can never be instantiated",
+                    f" nor a precondition, so {_some(stuck)} can never be instantiated",
                 )
             )
     return out

@@ -199,7 +199,7 @@ class RuleSet:
     def __post_init__(self) -> None:
         index: dict[str, list[tuple[Operator, Condition]]] = {}
         for op in self.operators:
-            for add in op.add_list:
+            for add in dict.fromkeys(op.add_list):  # a condition written twice is one entry
                 index.setdefault(add.name, []).append((op, add))
         object.__setattr__(self, "by_added_name", {k: tuple(v) for k, v in index.items()})
 

@@ -169,6 +169,7 @@ def _relevant_uses(
     uses: dict[tuple[int, int, Condition], _Use] = {}
     by_name = problem.rules.by_added_name
     variables_of: dict[int, tuple[Variable, ...]] = {}
+    first_of: dict[int, dict[Condition, int]] = {}
     while queue:
         g = queue.pop()
         for op, add in by_name.get(g.name, ()):
@@ -187,7 +188,12 @@ def _relevant_uses(
                     fixed[v] = value
             if any(value not in terms.terms for value in fixed.values()):
                 continue  # no instance over the universe
-            k = op.add_list.index(add)
+            first = first_of.get(op.index)
+            if first is None:  # each ADD condition's first place, once per rule (not .index)
+                first = first_of[op.index] = {
+                    c: k for k, c in reversed(tuple(enumerate(op.add_list)))
+                }
+            k = first[add]
             uses.setdefault((op.index, k, g), _Use(op, k, g, tuple(fixed.items())))
             for p in op.preconditions:
                 q = _canonical(resolve_condition(p, bound), terms.texts)
