@@ -172,9 +172,9 @@ def _lint_instantiation(op: Operator, rule: str) -> list[LintWarning]:
     # a condition written twice is named once (bad input, issue 15).
     loose: list[tuple[Condition, set[Variable]]] = []
     for c in dict.fromkeys((op.header, *op.add_list, *op.delete_list)):
-        names = [v for v in c.variables() if v.type is None and v not in pre_vars]
-        if names:
-            loose.append((c, set(names)))
+        unbound = {v for v in c.variables() if v.type is None and v not in pre_vars}
+        if unbound:
+            loose.append((c, unbound))
     found: dict[frozenset[Variable], tuple[list[Variable], list[str]]] = {}
     for a in dict.fromkeys(op.add_list):
         if Wildcard.ANY in a.args or not loose:
