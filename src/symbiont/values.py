@@ -399,7 +399,7 @@ _FROZEN_MODULES = (
     "symbiont.planning.universe", "symbiont.planning.best_first", "symbiont.planning.symmetry",
     "symbiont.planning.selection", "symbiont.planning.problem", "symbiont.planning.task_tree",
     "symbiont.planning.steps", "symbiont.planning.emt", "symbiont.planning.heuristics",
-    "symbiont.planning.grounding",
+    "symbiont.planning.grounding", "symbiont.planning.ground_task",
 )  # fmt: skip
 """The modules whose classes are ``@frozen`` (``grep -l @frozen``)."""
 

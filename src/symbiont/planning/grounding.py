@@ -17,9 +17,10 @@ The ground task has three passes, each sound over the universe:
    operator uses only: variables are bound by joining every precondition against the reachable
    conditions (2.3.1); a variable that no precondition binds ranges over the universe, a
    ``#Type`` variable over the objects of its type (2.2.4). Every value is a term of the universe.
-3. **Ground relevance**: the actions that add no condition the goal or a kept action needs are
-   dropped. A precondition with ``-`` becomes one ground action per condition that can witness
-   it; a DELETE condition with ``-`` deletes every tracked condition it matches (2.3.2).
+3. **Ground relevance** (``planning/numbering.py``, which numbers the task too): the actions
+   that add no condition the goal or a kept action needs are dropped. A precondition with
+   ``-`` becomes one ground action per condition that can witness it; a DELETE condition with
+   ``-`` deletes every tracked condition it matches (2.3.2).
 4. **Pruning** (``planning/prune.py``): actions that only make a detour through a fact mutually
    exclusive with what they undo (``Grasp(x)`` then ``Release(x)`` of a part no goal needs), and
    then what only they needed. Every plan of the task stays a plan without them.
@@ -35,7 +36,7 @@ a proof that the job has no plan.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 
 from symbiont.errors import SymbiontError
 from symbiont.language.terms import (
@@ -47,6 +48,9 @@ from symbiont.language.terms import (
     VarRef,
     Wildcard,
 )
+from symbiont.planning.ground_task import GroundAction as GroundAction  # the task's, here too
+from symbiont.planning.ground_task import GroundTask
+from symbiont.planning.numbering import number
 from symbiont.planning.problem import PlanningProblem
 from symbiont.planning.prune import prune
 from symbiont.planning.steps import (
@@ -54,11 +58,10 @@ from symbiont.planning.steps import (
     PlanStep,
     UninstantiableError,
     instantiate,
-    matches_pattern,
 )
 from symbiont.planning.unify import Unifier, resolve, resolve_condition
 from symbiont.planning.universe import Universe, universe
-from symbiont.planning.world import WorldModel, matches
+from symbiont.planning.world import WorldModel
 from symbiont.values import frozen
 
 OUTSIDE = "a plan with parameters outside the universe may exist: docs/decisions.md"
@@ -67,44 +70,6 @@ OUTSIDE = "a plan with parameters outside the universe may exist: docs/decisions
 
 class GroundingError(SymbiontError):
     """The relevant part of the task is larger than the grounding limit."""
-
-
-@frozen
-class GroundAction:
-    """A ground operator over the task's atom numbers."""
-
-    step: PlanStep
-    pre: tuple[int, ...]
-    add: tuple[int, ...]
-    delete: tuple[int, ...]
-    cost: float = 1.0
-
-    def __str__(self) -> str:
-        return str(self.step.name)
-
-
-@frozen
-class GroundTask:
-    """A STRIPS task: numbered atoms, actions over them, the initial atoms and the goal.
-
-    ``goal`` lists alternatives: the goal holds when any of them does (a goal with variables
-    may be met by several conditions; a ground goal has one).
-    """
-
-    atoms: tuple[Condition, ...]
-    actions: tuple[GroundAction, ...]
-    init: frozenset[int]
-    goal: tuple[int, ...]
-    skipped: tuple[str, ...] = ()
-    universe: int = 0
-    """How many ground terms the parameters ranged over."""
-    complete: bool = False
-    """True when every plan of the job has its parameters in the universe, so that the ground
-    task having no plan proves the job has none (no rule builds names, every ``*`` variable
-    occurs in a precondition)."""
-
-    def index(self) -> dict[Condition, int]:
-        return {a: i for i, a in enumerate(self.atoms)}
 
 
 def ground(
@@ -122,8 +87,8 @@ def ground(
     uses = _relevant_uses(problem, terms, unifier, max_atoms)
     steps, skipped, reach = _reachable_steps(problem, uses, terms, unifier, max_atoms)
     # every step is made when its preconditions are reached (``_join``): all are reachable
-    task = _number(problem, steps, reach, tuple(skipped), costs or {}, terms)
-    return prune(task, relevant=True) if pruned else task  # ``_needed`` kept only the relevant
+    task = number(problem, steps, reach, tuple(skipped), costs or {}, terms)
+    return prune(task, relevant=True) if pruned else task  # ``number`` kept only the relevant
 
 
 @frozen
@@ -498,113 +463,3 @@ def _join(
                 yield from _join(preconditions, i + 1, reach, context, binding)
             elif all(v in terms for v in extra.values()):
                 yield from _join(preconditions, i + 1, reach, context, {**binding, **extra})
-
-
-def _witnesses(
-    p: Condition, reachable: WorldModel, cache: dict[Condition, list[Condition]]
-) -> list[Condition]:
-    """The reachable conditions that can stand for precondition ``p`` (itself unless ``-``)."""
-    if Wildcard.ANY not in p.args:
-        return [p]
-    w = cache.get(p)
-    if w is None:
-        found = reachable.candidates(p.name, p.args)
-        w = cache[p] = [c for c in found if matches_pattern(p, c)]
-    return w
-
-
-def _needed(
-    steps: Sequence[_Made],
-    goal_atoms: Iterable[Condition],
-    reachable: WorldModel,
-    cache: dict[Condition, list[Condition]],
-) -> tuple[list[PlanStep], dict[Condition, None]]:
-    """Ground relevance: the steps that add a condition the goal or a needed step needs."""
-    achievers: dict[Condition, list[int]] = {}
-    for i, s in enumerate(steps):
-        for a in s.add_list:
-            achievers.setdefault(a, []).append(i)
-    needed: dict[Condition, None] = dict.fromkeys(goal_atoms)
-    queue = list(needed)
-    kept: set[int] = set()
-    while queue:
-        q = queue.pop()
-        for i in achievers.get(q, ()):
-            if i in kept:
-                continue
-            kept.add(i)
-            for p in steps[i].step().preconditions:
-                for w in _witnesses(p, reachable, cache) if Wildcard.ANY in p.args else (p,):
-                    if w not in needed:
-                        needed[w] = None
-                        queue.append(w)
-    return [s.step() for i, s in enumerate(steps) if i in kept], needed
-
-
-def _number(
-    problem: PlanningProblem,
-    made: list[_Made],
-    reachable: WorldModel,
-    skipped: tuple[str, ...],
-    costs: dict[str, float],
-    terms: Universe,
-) -> GroundTask:
-    """Number the conditions some needed step needs (or the goal asks for), and the steps.
-
-    ``reachable``: the state and every condition the steps add."""
-    unifier = Unifier(problem.types)
-    goal_atoms = list(
-        dict.fromkeys(
-            resolve_condition(problem.goal, extra)
-            for extra in matches(reachable, problem.goal, unifier, {})
-        )
-    )
-    witnesses: dict[Condition, list[Condition]] = {}
-    steps, needed = _needed(made, goal_atoms, reachable, witnesses)
-    atoms = tuple(needed)
-    index = {a: i for i, a in enumerate(atoms)}
-    actions: list[GroundAction] = []
-    deleted: dict[Condition, tuple[int, ...]] = {}
-
-    def deletes(d: Condition) -> tuple[int, ...]:
-        """The tracked atoms a DELETE condition removes, computed once per condition."""
-        hit = deleted.get(d)
-        if hit is None:
-            if Wildcard.ANY in d.args:  # the tracked atoms it matches, in the atoms' order
-                found = reachable.candidates(d.name, d.args)  # the atoms are reachable
-                hit = tuple(sorted(index[c] for c in found if c in index and matches_pattern(d, c)))
-            else:
-                hit = (index[d],) if d in index else ()
-            deleted[d] = hit
-        return hit
-
-    wild: dict[int, bool] = {}
-    for s in steps:
-        add = tuple([i for i in map(index.get, s.add_list) if i is not None])
-        parts = [p for p in map(deletes, s.delete_list) if p]
-        # one shared tuple when a single condition deletes (Move_Arm's At(Hand,-)): the
-        # task stays linear in size; deleting then adding (2.3.2) keeps what is also added
-        delete = parts[0] if len(parts) == 1 else tuple(dict.fromkeys(i for p in parts for i in p))
-        cost = costs.get(s.name.name, 1.0)
-        if id(s.operator) not in wild:  # a precondition of the rule has '-', so has the step's
-            wild[id(s.operator)] = any(Wildcard.ANY in p.args for p in s.operator.preconditions)
-        if not wild[id(s.operator)]:  # each precondition its own witness: one action
-            pre = tuple(dict.fromkeys([index[p] for p in s.preconditions]))
-            actions.append(GroundAction(s, pre, add, delete, cost))
-            continue
-        choices = [
-            [index[w] for w in witnesses_of]
-            for witnesses_of in (_witnesses(p, reachable, witnesses) for p in s.preconditions)
-        ]
-        for pre in itertools.product(*choices):
-            actions.append(GroundAction(s, tuple(dict.fromkeys(pre)), add, delete, cost))
-    init = frozenset(index[c] for c in problem.state if c in index)
-    return GroundTask(
-        atoms,
-        tuple(actions),
-        init,
-        tuple(index[g] for g in goal_atoms),
-        skipped,
-        len(terms.terms),
-        terms.complete,
-    )

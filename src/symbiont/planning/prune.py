@@ -39,8 +39,8 @@ from symbiont.values import replace
 
 TYPE_CHECKING = False  # not typing's: ``symbiont plan`` does not import typing (issue 9)
 
-if TYPE_CHECKING:  # at run time only ``grounding`` imports this module
-    from symbiont.planning.grounding import GroundAction, GroundTask
+if TYPE_CHECKING:
+    from symbiont.planning.ground_task import GroundAction, GroundTask
 
 
 def prune(task: GroundTask, relevant: bool = False) -> GroundTask:
