@@ -46,7 +46,7 @@ def emt_data(emt: ExecutionMonitoringTable) -> tuple[EmtRowData, ...]:
 def spans_data(emt: ExecutionMonitoringTable) -> tuple[ContinuingSpan, ...]:
     """Each continuing condition of the EMT once, with its first and last plan number."""
     return tuple(
-        ContinuingSpan(condition=str(s.condition), first=s.rows[0] + 1, last=s.rows[-1] + 1)
+        ContinuingSpan(condition=str(s.condition), first=s.numbers[0], last=s.numbers[1])
         for s in emt.continuing_spans()
     )
 

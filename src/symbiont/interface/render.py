@@ -199,11 +199,11 @@ def emt_json(
 def continuing_spans_json(emt: ExecutionMonitoringTable) -> list[dict[str, Any]]:
     """Each CONTINUING CONDITION once with the plan numbers of its first and last row
     (1-based, inclusive), in the order of the step that added it: linear in plan length."""
-    # a span's rows are added_by + 1 .. until - 1 (0-based), at least one
-    return [
-        {"condition": str(s.condition), "from": s.added_by + 2, "to": s.until}
-        for s in emt.continuing_spans()
-    ]
+    out = []
+    for s in emt.continuing_spans():
+        first, last = s.numbers
+        out.append({"condition": str(s.condition), "from": first, "to": last})
+    return out
 
 
 def tree_json(tree: TaskTree, names: dict[int, str] | None = None) -> dict[str, Any]:
@@ -265,7 +265,7 @@ def json_text(value: object) -> str:
     return "".join(out)
 
 
-_STRINGS = {str}
+_STRINGS = frozenset({str})
 
 
 def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str], str]) -> None:
@@ -281,18 +281,12 @@ def _json_into(value: object, out: list[str], newline: str, quote: Callable[[str
         for k, v in value.items():  # type: ignore[attr-defined]
             if type(k) is not str:
                 raise _NotPlain
-            # a string, an integer or a list of strings (the EMT's conditions, the task tree's
-            # elements) at once, without a call (issue 9)
+            # a string or an integer at once, without a call (issue 9)
             t = type(v)
             if t is str:
                 out.append(f"{sep}{quote(k)}: {quote(v)}")
             elif t is int:
                 out.append(f"{sep}{quote(k)}: {int.__repr__(v)}")
-            elif t is list and not v:
-                out.append(f"{sep}{quote(k)}: []")
-            elif t is list and set(map(type, v)) == _STRINGS:
-                more = "," + inner + " "
-                out.append(f"{sep}{quote(k)}: [{inner} {more.join(map(quote, v))}{inner}]")
             else:
                 out.append(f"{sep}{quote(k)}: ")
                 _json_into(v, out, inner, quote)

@@ -52,6 +52,12 @@ class Span:
         """The rows (0-based) in which the condition is a continuing condition; may be empty."""
         return range(self.added_by + 1, self.until)
 
+    @property
+    def numbers(self) -> tuple[int, int]:
+        """The plan numbers (1-based) of its first and last continuing row (a span that
+        continues in at least one row: ``continuing_spans``)."""
+        return self.added_by + 2, self.until
+
 
 @frozen
 class ExecutionMonitoringTable:
